@@ -1,0 +1,2 @@
+add_executable(dual_arm_kinematics dual_arm_kinematics.cpp)
+target_link_libraries(dual_arm_kinematics PRIVATE unidyn::unidyn unidyn_dev_flags)

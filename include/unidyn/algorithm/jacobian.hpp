@@ -1,0 +1,106 @@
+#pragma once
+/// Frame Jacobians (paper Eqs. 13–14): Ve = Jb Vb + Jq q̇, with the base columns first, so that for any
+/// frame J = [Jb Φb  Jq] (Φb = 1 for a 6-DoF base, absent for a fixed base), and the drift term J̇ q̇.
+/// Call forwardKinematics first (with v for the drift). O(depth) per frame, no heap allocation.
+
+#include "unidyn/algorithm/kinematics.hpp"
+
+namespace unidyn {
+
+/// Coordinates of a frame quantity: the frame's own axes at its origin (Local, the paper's), or world-aligned
+/// axes at the frame origin (WorldAligned: linear rows are the derivative of the origin's world position).
+enum class ReferenceFrame { Local, WorldAligned };
+
+/// The base columns of a Jacobian (the paper's Jb; Jb Φb for a partial base).
+template <typename Derived>
+auto baseJacobian(const Eigen::MatrixBase<Derived>& J, Index base_dofs) {
+  return J.leftCols(base_dofs);
+}
+/// The joint columns of a Jacobian (the paper's Jq).
+template <typename Derived>
+auto linkJacobian(const Eigen::MatrixBase<Derived>& J, Index base_dofs) {
+  return J.rightCols(J.cols() - base_dofs);
+}
+
+/// 6 × nv Jacobian of frame f (angular rows first) into J (zero columns for joints not supporting f).
+template <typename S, typename Out>
+void frameJacobian(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf,
+                   const Eigen::MatrixBase<Out>& J_) {
+  auto& J = const_cast<Eigen::MatrixBase<Out>&>(J_);
+  J.setZero();
+  const Frame<S>& fr = model.frame(f);
+  const Transform<S> X_f = fr.placement * data.X_world[fr.body];
+  const Vector3<S>& p_f = X_f.r;
+  for (Index j = fr.body; j >= 0; j = model.parent(j)) {
+    const Joint<S>& jt = model.joint(j);
+    const Matrix3<S> R_j = data.X_world[j].E.transpose();
+    const Vector3<S> d = p_f - data.X_world[j].r;  // from body j's origin to the frame origin
+    for (int k = 0; k < jt.nv; ++k) {
+      const Vector3<S> w = R_j * jt.Phi.col(k).template head<3>();
+      const Vector3<S> v = R_j * jt.Phi.col(k).template tail<3>() + w.cross(d);
+      const Index c = model.vIndex(j) + k;
+      if (rf == ReferenceFrame::WorldAligned) {
+        J.col(c).template head<3>() = w;
+        J.col(c).template tail<3>() = v;
+      } else {
+        J.col(c).template head<3>() = X_f.E * w;
+        J.col(c).template tail<3>() = X_f.E * v;
+      }
+    }
+  }
+}
+
+namespace detail {
+// A frame acceleration given in the frame's own coordinates, in `rf` coordinates; world-aligned, the linear
+// part is the classical acceleration of the frame origin, R (v̇ + ω × v).
+template <typename S>
+Motion<S> frameAccelerationIn(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf,
+                              const Motion<S>& a_local) {
+  if (rf == ReferenceFrame::Local) return a_local;
+  const Frame<S>& fr = model.frame(f);
+  const Motion<S> V = fr.placement.apply(data.V[fr.body]);
+  const Matrix3<S> R = (fr.placement * data.X_world[fr.body]).E.transpose();
+  return Motion<S>(Vector3<S>(R * a_local.angular()), Vector3<S>(R * (a_local.linear() + V.angular().cross(V.linear()))));
+}
+}  // namespace detail
+
+/// Twist of frame f in `rf` coordinates (after forwardKinematics(q, v)).
+template <typename S>
+Motion<S> frameVelocity(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf) {
+  const Frame<S>& fr = model.frame(f);
+  const Motion<S> V = fr.placement.apply(data.V[fr.body]);
+  if (rf == ReferenceFrame::Local) return V;
+  const Matrix3<S> R = (fr.placement * data.X_world[fr.body]).E.transpose();
+  return Motion<S>(Vector3<S>(R * V.angular()), Vector3<S>(R * V.linear()));
+}
+
+/// Acceleration of frame f in `rf` coordinates (after forwardKinematics(q, v, q̈)).
+template <typename S>
+Motion<S> frameAcceleration(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf) {
+  const Frame<S>& fr = model.frame(f);
+  return detail::frameAccelerationIn(model, data, f, rf, fr.placement.apply(data.A[fr.body]));
+}
+
+/// J̇ q̇ of frame f: its acceleration with q̈ = 0, in `rf` coordinates (after forwardKinematics(q, v)).
+template <typename S>
+Motion<S> frameJacobianDrift(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf) {
+  const Frame<S>& fr = model.frame(f);
+  return detail::frameAccelerationIn(model, data, f, rf, fr.placement.apply(data.a[fr.body]));
+}
+
+/// All end-effectors at once (model.endEffectors(), stacked in that order; Eq. 14):
+/// data.J_ee = [Jb Jq] (6m × nv) and, when forwardKinematics had v, data.V_ee = Ve and data.drift_ee = J̇ q̇.
+template <typename S>
+void endEffectorJacobians(const Model<S>& model, Data<S>& data, ReferenceFrame rf, bool with_velocity = true) {
+  const auto& ee = model.endEffectors();
+  for (size_t e = 0; e < ee.size(); ++e) {
+    const Index row = 6 * static_cast<Index>(e);
+    frameJacobian(model, data, ee[e], rf, data.J_ee.middleRows(row, 6));
+    if (with_velocity) {
+      data.V_ee.template segment<6>(row) = frameVelocity(model, data, ee[e], rf).data;
+      data.drift_ee.template segment<6>(row) = frameJacobianDrift(model, data, ee[e], rf).data;
+    }
+  }
+}
+
+}  // namespace unidyn

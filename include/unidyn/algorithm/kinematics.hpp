@@ -1,0 +1,92 @@
+#pragma once
+/// Forward kinematics (paper section 4): body placements, twists (Eq. 8, V = Xb Vb + X Φ q̇ recursively),
+/// velocity-product accelerations and accelerations, frame placements, centre of mass. O(n), no heap.
+
+#include "unidyn/model/data.hpp"
+
+namespace unidyn {
+
+/// Placements only. q: nq. Fills data.X_J, data.X_up, data.X_world.
+template <typename S, typename Q>
+void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
+    data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
+    data.X_world[i] = i == 0 ? data.X_up[0] : data.X_up[i] * data.X_world[model.parent(i)];
+  }
+}
+
+/// Placements and twists; also the velocity-product accelerations a (the paper's Ẋb Vb + Ẋ Φ q̇). v: nv.
+template <typename S, typename Q, typename V>
+void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
+                       const Eigen::MatrixBase<V>& v) {
+  forwardKinematics(model, data, q);
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    if (i == 0) {
+      data.V[0] = vJ;  // the world does not move
+      data.a[0] = Motion<S>::Zero();
+    } else {
+      const Index p = model.parent(i);
+      data.V[i] = data.X_up[i].apply(data.V[p]) + vJ;
+      data.a[i] = data.X_up[i].apply(data.a[p]) + data.V[i].cross(vJ);
+    }
+  }
+}
+
+/// Placements, twists and accelerations V̇ = a + Xb V̇b + X Φ q̈ (Eq. 15). qdd: nv (base acceleration first).
+template <typename S, typename Q, typename V, typename Qdd>
+void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
+                       const Eigen::MatrixBase<V>& v, const Eigen::MatrixBase<Qdd>& qdd) {
+  forwardKinematics(model, data, q);
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    const Motion<S> aJ(Vector6<S>(j.Phi.leftCols(j.nv) * qdd.segment(model.vIndex(i), j.nv)));
+    if (i == 0) {
+      data.V[0] = vJ;
+      data.a[0] = Motion<S>::Zero();
+      data.A[0] = aJ;
+    } else {
+      const Index p = model.parent(i);
+      const Transform<S>& X = data.X_up[i];
+      data.V[i] = X.apply(data.V[p]) + vJ;
+      const Motion<S> c = data.V[i].cross(vJ);
+      data.a[i] = X.apply(data.a[p]) + c;
+      data.A[i] = X.apply(data.A[p]) + aJ + c;
+    }
+  }
+}
+
+/// World placements of every frame, from data.X_world (call forwardKinematics first).
+template <typename S>
+void updateFramePlacements(const Model<S>& model, Data<S>& data) {
+  for (Index f = 0; f < model.frames(); ++f) {
+    const Frame<S>& fr = model.frame(f);
+    data.X_world_frame[f] = fr.placement * data.X_world[fr.body];
+  }
+}
+
+/// World placement of one frame, from data.X_world.
+template <typename S>
+Transform<S> framePlacement(const Model<S>& model, const Data<S>& data, Index f) {
+  return model.frame(f).placement * data.X_world[model.frame(f).body];
+}
+
+/// Centre of mass in world coordinates and total mass into data.com, data.mass (after forwardKinematics).
+template <typename S>
+const Vector3<S>& centerOfMass(const Model<S>& model, Data<S>& data) {
+  data.com.setZero();
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const RigidInertia<S>& I = model.inertia(i);
+    // m c_world = m p + R h
+    data.com += I.mass * data.X_world[i].r + data.X_world[i].E.transpose() * I.h;
+  }
+  data.mass = model.totalMass();
+  data.com /= data.mass;
+  return data.com;
+}
+
+}  // namespace unidyn

@@ -1,0 +1,145 @@
+#pragma once
+/// Joints: the closed set of joint types and the one function (jointTransform, Featherstone's jcalc)
+/// that switches on the type.
+///
+/// A joint connects its predecessor frame (fixed in the parent body) to the child body frame. Every joint's
+/// free-mode matrix Φ is constant in child coordinates, so the relative twist is Φ v and Φ̇ = 0:
+///   revolute    q = θ,                       v = θ̇,                Φ = [a; 0]
+///   prismatic   q = d,                       v = ḋ,                Φ = [0; a]
+///   helical     q = θ, translation p θ a,    v = θ̇,                Φ = [a; p a]
+///   spherical   q = quaternion (x y z w),    v = ω (child coords),  Φ = [1; 0]
+///   planar      q = (x, y, θ) in the xy plane of the predecessor, v = (vx, vy, ω) in child coords
+///   free        q = (position in parent, quaternion x y z w),  v = [ω; v] twist in child coords, Φ = 1
+///   general     q ∈ ℝ^d with constant Φ (6 × d) whose columns commute (translations, and rotations or screws
+///               about one common axis), pose exp(Φ q)
+///   fixed       no coordinates.
+/// Φᶜ (6 × (6 − d)) spans the constrained modes: Φᶜ^T Φ = 0 and [Φ Φᶜ] has full rank.
+
+#include <cmath>
+#include <string>
+
+#include "unidyn/spatial/exp_log.hpp"
+
+namespace unidyn {
+
+enum class JointType { Fixed, Revolute, Prismatic, Helical, Spherical, Planar, Free, General };
+
+inline const char* toString(JointType t) {
+  switch (t) {
+    case JointType::Fixed: return "fixed";
+    case JointType::Revolute: return "revolute";
+    case JointType::Prismatic: return "prismatic";
+    case JointType::Helical: return "helical";
+    case JointType::Spherical: return "spherical";
+    case JointType::Planar: return "planar";
+    case JointType::Free: return "free";
+    case JointType::General: return "general";
+  }
+  return "unknown";
+}
+
+template <typename S>
+struct Joint {
+  JointType type = JointType::Fixed;
+  int nq = 0;                             // configuration coordinates
+  int nv = 0;                             // degrees of freedom d
+  Vector3<S> axis = Vector3<S>::Zero();   // revolute, prismatic, helical (unit, joint-frame coordinates)
+  S pitch = S(0);                         // helical: translation per radian
+  Matrix6<S> Phi = Matrix6<S>::Zero();    // free modes Φ, first nv columns (child coordinates)
+  Matrix6<S> PhiC = Matrix6<S>::Zero();   // constrained modes Φᶜ, first 6 − nv columns (set by the builder)
+
+  static Joint fixed() { return Joint(); }
+  static Joint revolute(const Vector3<S>& a) { return screw(JointType::Revolute, a, S(0), S(1), S(0)); }
+  static Joint prismatic(const Vector3<S>& a) { return screw(JointType::Prismatic, a, S(0), S(0), S(1)); }
+  static Joint helical(const Vector3<S>& a, S pitch) { return screw(JointType::Helical, a, pitch, S(1), pitch); }
+  static Joint spherical() {
+    Joint j = withDofs(JointType::Spherical, 4, 3);
+    j.Phi.template topLeftCorner<3, 3>().setIdentity();
+    return j;
+  }
+  static Joint planar() {
+    Joint j = withDofs(JointType::Planar, 3, 3);
+    j.Phi(3, 0) = S(1);  // vx
+    j.Phi(4, 1) = S(1);  // vy
+    j.Phi(2, 2) = S(1);  // ω about z
+    return j;
+  }
+  static Joint free() {
+    Joint j = withDofs(JointType::Free, 7, 6);
+    j.Phi.setIdentity();
+    return j;
+  }
+  /// Custom joint with a constant free-mode matrix (6 × d, d ≤ 6); checked by the builder.
+  template <typename Derived>
+  static Joint general(const Eigen::MatrixBase<Derived>& Phi) {
+    const int d = static_cast<int>(Phi.cols());
+    Joint j = withDofs(JointType::General, d, d);
+    if (Phi.rows() == 6 && d <= 6) j.Phi.leftCols(d) = Phi.template cast<S>();
+    else j.nv = j.nq = -1;  // rejected by the builder with the offending size
+    return j;
+  }
+
+  bool hasAxis() const {
+    return type == JointType::Revolute || type == JointType::Prismatic || type == JointType::Helical;
+  }
+
+ private:
+  static Joint withDofs(JointType t, int nq, int nv) {
+    Joint j;
+    j.type = t;
+    j.nq = nq;
+    j.nv = nv;
+    return j;
+  }
+  static Joint screw(JointType t, const Vector3<S>& a, S pitch, S rot, S lin) {
+    Joint j = withDofs(t, 1, 1);
+    j.axis = a;
+    j.pitch = pitch;
+    j.Phi.col(0) << rot * a, lin * a;
+    return j;
+  }
+};
+
+/// X_J(q): the joint's motion transform from its predecessor frame to the child frame (jcalc).
+/// qj: the joint's nq coordinates.
+template <typename S, typename Derived>
+Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj) {
+  using std::cos;
+  using std::sin;
+  switch (j.type) {
+    case JointType::Fixed:
+      return Transform<S>::Identity();
+    case JointType::Revolute:
+    case JointType::Helical: {
+      const S c = cos(qj[0]), s = sin(qj[0]);
+      const Vector3<S>& a = j.axis;
+      // R = c 1 + s ã + (1 − c) a a^T; E = R^T
+      const Matrix3<S> R = c * Matrix3<S>::Identity() + s * skew<S>(a) + (S(1) - c) * a * a.transpose();
+      return Transform<S>(R.transpose(), Vector3<S>(j.pitch * qj[0] * a));
+    }
+    case JointType::Prismatic:
+      return Transform<S>::translation(Vector3<S>(qj[0] * j.axis));
+    case JointType::Spherical: {
+      const Quaternion<S> quat(qj[3], qj[0], qj[1], qj[2]);
+      return Transform<S>(quat.toRotationMatrix().transpose(), Vector3<S>::Zero());
+    }
+    case JointType::Planar: {
+      const S c = cos(qj[2]), s = sin(qj[2]);
+      Matrix3<S> E;
+      E << c, s, S(0), -s, c, S(0), S(0), S(0), S(1);
+      return Transform<S>(E, Vector3<S>(qj[0], qj[1], S(0)));
+    }
+    case JointType::Free: {
+      const Quaternion<S> quat(qj[6], qj[3], qj[4], qj[5]);
+      return Transform<S>(quat.toRotationMatrix().transpose(), Vector3<S>(qj[0], qj[1], qj[2]));
+    }
+    case JointType::General: {
+      Vector6<S> xi = Vector6<S>::Zero();
+      for (int k = 0; k < j.nv; ++k) xi += j.Phi.col(k) * qj[k];
+      return expSE3<S>(xi);
+    }
+  }
+  return Transform<S>::Identity();
+}
+
+}  // namespace unidyn

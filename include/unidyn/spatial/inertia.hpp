@@ -1,0 +1,84 @@
+#pragma once
+/// Spatial inertia of a rigid body about a frame origin, in that frame's coordinates (the paper's iMj):
+///   M = [Ī + m c̃ c̃^T   m c̃ ; m c̃^T   m 1]
+/// stored as mass m, first moment h = m c and rotational inertia about the origin I = Ī + m c̃ c̃^T.
+
+#include "unidyn/spatial/transform.hpp"
+
+namespace unidyn {
+
+template <typename S>
+struct RigidInertia {
+  S mass = S(0);
+  Vector3<S> h = Vector3<S>::Zero();  // first moment of mass, m c
+  Matrix3<S> I = Matrix3<S>::Zero();  // rotational inertia about the frame origin
+
+  RigidInertia() = default;
+  RigidInertia(S m, const Vector3<S>& h_, const Matrix3<S>& I_) : mass(m), h(h_), I(I_) {}
+  static RigidInertia Zero() { return RigidInertia(); }
+
+  /// From mass, centre of mass c and rotational inertia about the COM (Ī, frame axes).
+  static RigidInertia fromMassComInertia(S m, const Vector3<S>& c, const Matrix3<S>& I_com) {
+    const Matrix3<S> cx = skew<S>(c);
+    return RigidInertia(m, Vector3<S>(m * c), Matrix3<S>(I_com - m * cx * cx));
+  }
+
+  Vector3<S> com() const { return h / mass; }
+  /// Rotational inertia about the centre of mass, Ī = I − m c̃ c̃^T.
+  Matrix3<S> inertiaAboutCom() const {
+    const Matrix3<S> hx = skew<S>(h);
+    return I + hx * hx / mass;
+  }
+
+  /// M V: the momentum of the body moving with twist V.
+  Force<S> operator*(const Motion<S>& V) const {
+    const Vector3<S> w = V.angular(), v = V.linear();
+    return Force<S>(Vector3<S>(I * w + h.cross(v)), Vector3<S>(mass * v - h.cross(w)));
+  }
+
+  RigidInertia operator+(const RigidInertia& o) const { return RigidInertia(mass + o.mass, h + o.h, I + o.I); }
+  RigidInertia& operator+=(const RigidInertia& o) {
+    mass += o.mass; h += o.h; I += o.I;
+    return *this;
+  }
+
+  /// Expressed in B-coordinates about B's origin, for this inertia given in A: X* M X^{-1}.
+  RigidInertia transformed(const Transform<S>& X_AB) const {
+    // shift the origin to r (still A axes), then rotate into B axes
+    const Vector3<S>& d = X_AB.r;
+    const Matrix3<S> dx = skew<S>(d), hx = skew<S>(h);
+    const Matrix3<S> I_shift = I + hx * dx + dx * hx - mass * dx * dx;
+    return RigidInertia(mass, Vector3<S>(X_AB.E * (h - mass * d)), Matrix3<S>(X_AB.E * I_shift * X_AB.E.transpose()));
+  }
+  /// Expressed in A-coordinates about A's origin, for this inertia given in B: X^T M X.
+  RigidInertia transformedBack(const Transform<S>& X_AB) const {
+    const Matrix3<S> Et = X_AB.E.transpose();
+    const Vector3<S> hA = Et * h;                 // first moment, A axes, still about B's origin
+    const Vector3<S> d = -X_AB.r;                 // A's origin seen from B's origin, A axes
+    const Matrix3<S> IA = Et * I * X_AB.E;
+    const Matrix3<S> dx = skew<S>(d), hx = skew<S>(hA);
+    return RigidInertia(mass, Vector3<S>(hA - mass * d), Matrix3<S>(IA + hx * dx + dx * hx - mass * dx * dx));
+  }
+
+  /// 6×6 form.
+  Matrix6<S> toMatrix() const {
+    Matrix6<S> M;
+    const Matrix3<S> hx = skew<S>(h);
+    M.template topLeftCorner<3, 3>() = I;
+    M.template topRightCorner<3, 3>() = hx;
+    M.template bottomLeftCorner<3, 3>() = hx.transpose();
+    M.template bottomRightCorner<3, 3>() = mass * Matrix3<S>::Identity();
+    return M;
+  }
+
+  template <typename T>
+  RigidInertia<T> cast() const { return RigidInertia<T>(T(mass), h.template cast<T>(), I.template cast<T>()); }
+};
+
+/// Bias force b = V ×* (M V) (the paper's (d/dt M) V).
+template <typename S>
+Force<S> biasForce(const RigidInertia<S>& M, const Motion<S>& V) {
+  return V.crossForce(M * V);
+}
+
+}  // namespace unidyn

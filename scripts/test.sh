@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Set up (scripts/setup.sh), then build and test twice:
+#   build/       RelWithDebInfo, warnings as errors, Pinocchio cross-checks
+#   build-asan/  Debug with AddressSanitizer + UndefinedBehaviorSanitizer, warnings as errors, no Pinocchio
+# Both configurations always run; the exit status is non-zero if anything failed.
+set -euo pipefail
+
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=setup.sh
+source "$repo/scripts/setup.sh"
+cd "$repo"
+
+# configure_build_test <dir> <cmake -D args...>; returns non-zero on the first failing step.
+# (Each step is checked explicitly: `set -e` does not apply inside a function called from `||`.)
+configure_build_test() {
+  local dir="$1"
+  shift
+  local cache="$repo/$dir/CMakeCache.txt"
+  if [[ -f "$cache" ]] && ! grep -qx 'CMAKE_GENERATOR:INTERNAL=Ninja' "$cache"; then
+    echo "test.sh: $dir/ was configured with another generator; remove it (rm -rf $dir) and re-run" >&2
+    return 1
+  fi
+  echo "=== $dir: configure" >&2
+  cmake -S "$repo" -B "$repo/$dir" -G Ninja -DUNIDYN_BUILD_TESTS=ON -DUNIDYN_BUILD_EXAMPLES=ON "$@" || return 1
+  echo "=== $dir: build" >&2
+  cmake --build "$repo/$dir" -j2 || return 1
+  echo "=== $dir: test" >&2
+  ctest --test-dir "$repo/$dir" --output-on-failure || return 1
+}
+
+failed=()
+configure_build_test build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUNIDYN_WERROR=ON -DUNIDYN_SANITIZE=OFF \
+  "-DUNIDYN_PINOCCHIO_PREFIX=$UNIDYN_PINOCCHIO_PREFIX" || failed+=(build)
+
+export ASAN_OPTIONS=detect_leaks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+configure_build_test build-asan -DCMAKE_BUILD_TYPE=Debug -DUNIDYN_SANITIZE=ON -DUNIDYN_WERROR=ON \
+  -DUNIDYN_PINOCCHIO_PREFIX= || failed+=(build-asan)
+
+if ((${#failed[@]})); then
+  echo "test.sh: FAILED: ${failed[*]}" >&2
+  exit 1
+fi
+echo "test.sh: all passed (build, build-asan)" >&2

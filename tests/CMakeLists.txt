@@ -1,0 +1,25 @@
+find_package(Catch2 2 REQUIRED)
+
+add_library(unidyn_catch_main OBJECT support/catch_main.cpp)
+target_link_libraries(unidyn_catch_main PUBLIC Catch2::Catch2)
+
+# unidyn_test(NAME source...): one Catch2 executable per topic, registered with ctest.
+function(unidyn_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+unidyn_test(test_spatial test_spatial.cpp)
+unidyn_test(test_builder test_builder.cpp)
+unidyn_test(test_configuration test_configuration.cpp)
+unidyn_test(test_kinematics test_kinematics.cpp)
+unidyn_test(test_reference test_reference.cpp)
+# counts every global operator new: its own executable, no Catch2 main shared with others
+unidyn_test(test_allocation test_allocation.cpp)
+
+# the installed package, consumed by an external project
+add_subdirectory(package)
+# cross-checks against Pinocchio (skipped, visibly, when it is not found)
+add_subdirectory(pinocchio)

@@ -1,0 +1,96 @@
+// No algorithm call allocates on the heap. Counts every global operator new, and every Eigen heap allocation
+// (Eigen allocates with malloc, so it is caught through EIGEN_RUNTIME_NO_MALLOC and a counting eigen_assert).
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_news{0};
+std::atomic<long> g_eigen_mallocs{0};
+}  // namespace
+
+// Eigen reports forbidden mallocs through eigen_assert; count them instead of aborting (also under NDEBUG).
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x)                                  \
+  do {                                                   \
+    if (!static_cast<bool>(x)) ++g_eigen_mallocs; \
+  } while (false)
+
+#include <catch2/catch.hpp>
+
+#include "support/random_model.hpp"
+
+// These replace the global allocation functions; pairing malloc with free inside them is the point.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t n) {
+  ++g_news;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  ++g_news;
+  const std::size_t al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace unidyn;
+using S = double;
+
+namespace {
+// Runs f with allocation counting on; returns the number of heap allocations it made.
+template <typename F>
+long allocations(F&& f) {
+  const long n0 = g_news, e0 = g_eigen_mallocs;
+  Eigen::internal::set_is_malloc_allowed(false);
+  f();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return (g_news - n0) + (g_eigen_mallocs - e0);
+}
+}  // namespace
+
+TEST_CASE("the counter sees allocations", "[allocation]") {
+  CHECK(allocations([] { VectorX<S> x(100); x.setZero(); }) > 0);
+  static int* volatile sink = nullptr;  // volatile: the compiler may not elide the pair
+  CHECK(allocations([] { sink = new int(3); delete sink; }) > 0);
+  CHECK(allocations([] {}) == 0);
+}
+
+TEST_CASE("kinematics calls do not allocate", "[allocation]") {
+  for (BaseMode mode : {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::Flexible}) {
+    test::RandomTree<S> r(800 + static_cast<int>(mode));
+    const Model<S> m = r.tree(mode, 20, 4);
+    Data<S> d(m);
+    const VectorX<S> q = r.config(m), v = r.velocity(m), qdd = r.velocity(m);
+    VectorX<S> q_out(m.nq()), v_out(m.nv());
+    Matrix6X<S> J(6, m.nv());
+    const Index f = m.endEffectors().front();
+    INFO("base mode " << toString(mode));
+    CHECK(allocations([&] { forwardKinematics(m, d, q); }) == 0);
+    CHECK(allocations([&] { forwardKinematics(m, d, q, v); }) == 0);
+    CHECK(allocations([&] { forwardKinematics(m, d, q, v, qdd); }) == 0);
+    CHECK(allocations([&] { updateFramePlacements(m, d); }) == 0);
+    CHECK(allocations([&] { frameJacobian(m, d, f, ReferenceFrame::Local, J); }) == 0);
+    CHECK(allocations([&] { frameJacobian(m, d, f, ReferenceFrame::WorldAligned, d.J); }) == 0);
+    CHECK(allocations([&] { endEffectorJacobians(m, d, ReferenceFrame::WorldAligned); }) == 0);
+    CHECK(allocations([&] { (void)frameJacobianDrift(m, d, f, ReferenceFrame::WorldAligned); }) == 0);
+    CHECK(allocations([&] { (void)frameAcceleration(m, d, f, ReferenceFrame::Local); }) == 0);
+    CHECK(allocations([&] { centerOfMass(m, d); }) == 0);
+    CHECK(allocations([&] { integrate(m, q, v, q_out); }) == 0);
+    CHECK(allocations([&] { difference(m, q, q_out, v_out); }) == 0);
+    CHECK(allocations([&] { neutral(m, q_out); }) == 0);
+    CHECK(allocations([&] { randomConfiguration(m, r.rng, q_out); }) == 0);
+    CHECK(allocations([&] { normalize(m, q_out); }) == 0);
+  }
+}

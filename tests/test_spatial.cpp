@@ -1,0 +1,154 @@
+// Spatial algebra identities on random values, for several scalar types.
+#include <catch2/catch.hpp>
+
+#include "support/random_model.hpp"
+
+using namespace unidyn;
+
+namespace {
+template <typename S> S tol() { return std::is_same<S, float>::value ? S(2e-5) : S(1e-12); }
+template <typename A, typename B>
+bool near(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, typename A::Scalar t) {
+  return (a - b).cwiseAbs().maxCoeff() <= t * std::max<typename A::Scalar>(1, b.cwiseAbs().maxCoeff());
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE("transform actions agree with their 6x6 forms", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(1);
+  for (int n = 0; n < 50; ++n) {
+    const Transform<S> X = r.transform(S(2));
+    const Motion<S> V = r.motion();
+    const Force<S> f = r.force();
+    const Matrix6<S> M = X.toMatrix();
+    CHECK(near(X.apply(V).data, Vector6<S>(M * V.data), tol<S>()));
+    CHECK(near(X.applyInverse(V).data, Vector6<S>(M.inverse() * V.data), tol<S>() * 10));
+    CHECK(near(X.applyForce(f).data, Vector6<S>(X.toForceMatrix() * f.data), tol<S>()));
+    CHECK(near(X.applyTranspose(f).data, Vector6<S>(M.transpose() * f.data), tol<S>()));
+    // X* = X^{-T}
+    CHECK(near(X.toForceMatrix(), Matrix6<S>(M.inverse().transpose()), tol<S>() * 10));
+    Matrix6X<S> cols(6, 3), out(6, 3);
+    cols << V.data, r.motion().data, r.motion().data;
+    X.applyColumns(cols, out);
+    CHECK(near(out, Matrix6X<S>(M * cols), tol<S>()));
+  }
+}
+
+TEMPLATE_TEST_CASE("composition and inverse round trips", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(2);
+  for (int n = 0; n < 50; ++n) {
+    const Transform<S> A = r.transform(S(2)), B = r.transform(S(2));
+    CHECK(near((B * A).toMatrix(), Matrix6<S>(B.toMatrix() * A.toMatrix()), tol<S>()));
+    const Transform<S> I = A * A.inverse();
+    CHECK(near(I.toMatrix(), Matrix6<S>(Matrix6<S>::Identity()), tol<S>()));
+    CHECK(near(A.inverse().toMatrix(), Matrix6<S>(A.toMatrix().inverse()), tol<S>() * 10));
+    const Motion<S> V = r.motion();
+    CHECK(near(A.applyInverse(A.apply(V)).data, V.data, tol<S>()));
+    // pose view: fromPose(R, p) has axes R and origin p
+    const Matrix3<S> R = r.rotation();
+    const Vector3<S> p = r.vec();
+    const Transform<S> P = Transform<S>::fromPose(R, p);
+    CHECK(near(P.rotationMatrix(), R, tol<S>()));
+    CHECK(near(P.position(), p, tol<S>()));
+  }
+}
+
+TEMPLATE_TEST_CASE("power f.V is the same in every frame", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(3);
+  for (int n = 0; n < 50; ++n) {
+    const Transform<S> X = r.transform(S(2));
+    const Motion<S> V = r.motion();
+    const Force<S> f = r.force();
+    const S p = f.dot(V);
+    CHECK(std::abs(X.applyForce(f).dot(X.apply(V)) - p) <= tol<S>() * 10 * std::max<S>(1, std::abs(p)));
+    // the transpose carries a force back: (X^T f_B) . V_A = f_B . (X V_A)
+    const Force<S> fB = r.force();
+    CHECK(std::abs(X.applyTranspose(fB).dot(V) - fB.dot(X.apply(V))) <= tol<S>() * 10);
+  }
+}
+
+TEMPLATE_TEST_CASE("inertia transform is consistent with transforming momentum", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(4);
+  for (int n = 0; n < 50; ++n) {
+    const RigidInertia<S> MA = r.inertia();
+    const Transform<S> X = r.transform(S(2));
+    const Motion<S> VA = r.motion();
+    // momentum h_B = X* (M_A V_A) must equal M_B (X V_A)
+    const RigidInertia<S> MB = MA.transformed(X);
+    CHECK(near((MB * X.apply(VA)).data, X.applyForce(MA * VA).data, tol<S>() * 10));
+    CHECK(near(MB.toMatrix(), Matrix6<S>(X.toForceMatrix() * MA.toMatrix() * X.toMatrix().inverse()), tol<S>() * 100));
+    // and back: X^T M_B X = M_A
+    CHECK(near(MB.transformedBack(X).toMatrix(), MA.toMatrix(), tol<S>() * 100));
+    CHECK(near(MA.transformedBack(X).toMatrix(), Matrix6<S>(X.toMatrix().transpose() * MA.toMatrix() * X.toMatrix()), tol<S>() * 100));
+    // kinetic energy is frame independent
+    const S T = VA.data.dot((MA * VA).data);
+    CHECK(std::abs(X.apply(VA).data.dot((MB * X.apply(VA)).data) - T) <= tol<S>() * 100 * std::max<S>(1, T));
+  }
+}
+
+TEMPLATE_TEST_CASE("inertia parameters, 6x6 form and the paper's block form", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(5);
+  for (int n = 0; n < 20; ++n) {
+    const S m = r.uniform(S(1), S(3));
+    const Vector3<S> c = r.vec();
+    const RigidInertia<S> Ib = r.inertia();
+    const Matrix3<S> Ic = Ib.inertiaAboutCom();
+    const RigidInertia<S> M = RigidInertia<S>::fromMassComInertia(m, c, Ic);
+    const Matrix3<S> cx = skew<S>(c);
+    Matrix6<S> paper;  // M = [Ī + m c̃ c̃^T, m c̃; m c̃^T, m 1]
+    paper << Ic + m * cx * cx.transpose(), m * cx, m * cx.transpose(), m * Matrix3<S>::Identity();
+    CHECK(near(M.toMatrix(), paper, tol<S>() * 10));
+    CHECK(near(M.com(), c, tol<S>() * 10));
+    CHECK(near(M.inertiaAboutCom(), Ic, tol<S>() * 100));
+    const Motion<S> V = r.motion();
+    CHECK(near((M * V).data, Vector6<S>(paper * V.data), tol<S>() * 10));
+  }
+}
+
+TEMPLATE_TEST_CASE("cross products and the bias force", "[spatial]", double, long double, float) {
+  using S = TestType;
+  test::RandomTree<S> r(6);
+  for (int n = 0; n < 50; ++n) {
+    const Motion<S> V = r.motion(), W = r.motion();
+    const Force<S> f = r.force();
+    CHECK(near(V.cross(W).data, Vector6<S>(V.crossMatrix() * W.data), tol<S>()));
+    // crf(V) = −crm(V)^T
+    CHECK(near(V.crossForce(f).data, Vector6<S>(-V.crossMatrix().transpose() * f.data), tol<S>()));
+    CHECK(V.cross(V).data.cwiseAbs().maxCoeff() <= tol<S>());
+    // duality: (V ×* f) . W = −f . (V × W)
+    CHECK(std::abs(V.crossForce(f).dot(W) + f.dot(V.cross(W))) <= tol<S>() * 10);
+    // cross products commute with transforms: X (V × W) = (X V) × (X W)
+    const Transform<S> X = r.transform();
+    CHECK(near(X.apply(V.cross(W)).data, X.apply(V).cross(X.apply(W)).data, tol<S>() * 10));
+    // bias force does no work on the body's own motion
+    const RigidInertia<S> M = r.inertia();
+    CHECK(std::abs(biasForce(M, V).dot(V)) <= tol<S>() * 100);
+    // b = V ×* (M V) = crf(V) M V
+    CHECK(near(biasForce(M, V).data, Vector6<S>(-V.crossMatrix().transpose() * M.toMatrix() * V.data), tol<S>() * 10));
+  }
+}
+
+TEMPLATE_TEST_CASE("exp and log of SO(3) and SE(3)", "[spatial]", double, long double) {
+  using S = TestType;
+  test::RandomTree<S> r(7);
+  for (int n = 0; n < 100; ++n) {
+    Vector6<S> xi;
+    const S scale = n < 30 ? S(1e-6) : S(2);  // small and large angles
+    xi << r.vec() * scale, r.vec();
+    const Transform<S> X = expSE3<S>(xi);
+    CHECK(near(logSE3<S>(X), xi, tol<S>() * 100));
+    // exp of a pure rotation agrees with Eigen's angle-axis
+    const Vector3<S> w = xi.template head<3>();
+    if (w.norm() > S(1e-3))
+      CHECK(near(expSO3<S>(w), Matrix3<S>(Eigen::AngleAxis<S>(w.norm(), w.normalized()).toRotationMatrix()), tol<S>() * 10));
+    CHECK(near(logSO3<S>(expSO3<S>(w)), w, tol<S>() * 100));
+  }
+  // near π the rotation vector keeps its magnitude
+  const Vector3<S> axis = Vector3<S>(1, 2, 3).normalized();
+  const Vector3<S> w = axis * (S(M_PI) - S(1e-9));
+  CHECK(std::abs(logSO3<S>(expSO3<S>(w)).norm() - w.norm()) <= S(1e-9));
+}
