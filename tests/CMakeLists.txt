@@ -19,6 +19,13 @@ unidyn_test(test_reference test_reference.cpp)
 # counts every global operator new: its own executable, no Catch2 main shared with others
 unidyn_test(test_allocation test_allocation.cpp)
 
+# URDF import (component urdf)
+if(TARGET unidyn::urdf)
+  unidyn_test(test_urdf test_urdf.cpp)
+  target_link_libraries(test_urdf PRIVATE unidyn::urdf)
+  target_compile_definitions(test_urdf PRIVATE UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # the installed package, consumed by an external project
 add_subdirectory(package)
 # cross-checks against Pinocchio (skipped, visibly, when it is not found)

@@ -9,13 +9,13 @@
 ///   b.addFrame("tool", "link7", X_tool, /*end_effector=*/true);
 ///   Model<double> model = b.build();
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <limits>
 #include <map>
 #include <sstream>
 
 #include "unidyn/model/configuration.hpp"
+#include "unidyn/model/validate.hpp"
 
 namespace unidyn {
 
@@ -118,6 +118,14 @@ class ModelBuilder {
     return *this;
   }
 
+  /// Accept the degenerate limits of rigid bodies: massless bodies (URDF links without <inertial>) and
+  /// positive semi-definite rotational inertias (point masses, thin rods). build() then rejects the model if a
+  /// joint would move no inertia (Φᵢ^T Iᶜᵢ Φᵢ singular at the neutral configuration), naming it.
+  ModelBuilder& allowDegenerateInertias(bool allow = true) {
+    allow_degenerate_ = allow;
+    return *this;
+  }
+
   ModelBuilder& setGravity(const Vector3<S>& g) {
     for (int k = 0; k < 3; ++k)
       if (!detail::isFinite(g[k])) fail("gravity[" + std::to_string(k) + "] is not finite");
@@ -150,61 +158,18 @@ class ModelBuilder {
     VectorX<S> lower, upper, velocity, effort;
   };
 
-  [[noreturn]] static void fail(const std::string& msg) { throw ModelError("unidyn: " + msg); }
-  static std::string num(S x) {
-    std::ostringstream os;
-    os << double(x);
-    return os.str();
-  }
+  [[noreturn]] static void fail(const std::string& msg) { validate::fail(msg); }
+  static std::string num(S x) { return validate::num(x); }
   template <typename Derived>
-  static std::string vec(const Eigen::MatrixBase<Derived>& v) {
-    std::ostringstream os;
-    os << "(";
-    for (Index k = 0; k < v.size(); ++k) os << (k ? ", " : "") << double(v[k]);
-    os << ")";
-    return os.str();
-  }
+  static std::string vec(const Eigen::MatrixBase<Derived>& v) { return validate::vec(v); }
   template <typename Derived>
-  static void checkFinite(const Eigen::MatrixBase<Derived>& m, const std::string& what) {
-    for (Index c = 0; c < m.cols(); ++c)
-      for (Index r = 0; r < m.rows(); ++r)
-        if (!detail::isFinite(S(m(r, c))))
-          fail(what + ": entry (" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite");
-  }
+  static void checkFinite(const Eigen::MatrixBase<Derived>& m, const std::string& what) { validate::finite(m, what); }
   static void checkName(const std::string& name, const std::string& what) {
     if (name.empty()) fail(what + ": empty name");
   }
-  static void checkSpd(const Matrix6<S>& K, const std::string& what) {
-    checkFinite(K, what);
-    if (!(K - K.transpose()).isZero(S(1e-9) * (S(1) + K.norm()))) fail(what + " is not symmetric");
-    Eigen::SelfAdjointEigenSolver<Matrix6<S>> es(K);
-    if (es.eigenvalues().minCoeff() < -S(1e-9) * (S(1) + K.norm())) fail(what + " is not positive semi-definite");
-  }
-  static void checkTransform(const Transform<S>& X, const std::string& what) {
-    checkFinite(X.E, what + " rotation");
-    checkFinite(X.r, what + " translation");
-    const S err = (X.E * X.E.transpose() - Matrix3<S>::Identity()).norm();
-    if (!(err <= S(1e-9)) || X.E.determinant() < S(0))
-      fail(what + ": rotation is not orthonormal with determinant +1 (|E E^T − 1| = " + num(err) +
-           ", det = " + num(X.E.determinant()) + ")");
-  }
-  static void checkInertia(const RigidInertia<S>& M, const std::string& what) {
-    if (!detail::isFinite(M.mass)) fail(what + ": mass is not finite");
-    if (!(M.mass > S(0))) fail(what + ": mass must be positive, got " + num(M.mass));
-    checkFinite(M.h, what + ": first moment of mass");
-    checkFinite(M.I, what + ": rotational inertia");
-    const S scale = S(1) + M.I.norm();
-    if (!(M.I - M.I.transpose()).isZero(S(1e-9) * scale)) fail(what + ": rotational inertia is not symmetric");
-    const Matrix3<S> Ic = M.inertiaAboutCom();
-    Eigen::SelfAdjointEigenSolver<Matrix3<S>> es(Matrix3<S>(S(0.5) * (Ic + Ic.transpose())));
-    const Vector3<S> l = es.eigenvalues();  // ascending
-    if (!(l[0] > S(1e-12) * scale))
-      fail(what + ": rotational inertia about the centre of mass is not positive definite (principal moments " +
-           vec(l) + ")");
-    if (l[0] + l[1] < l[2] * (S(1) - S(1e-9)))
-      fail(what + ": principal moments " + vec(l) + " violate the triangle inequality (" + num(l[0]) + " + " +
-           num(l[1]) + " < " + num(l[2]) + ")");
-  }
+  static void checkSpd(const Matrix6<S>& K, const std::string& what) { validate::positiveSemiDefinite(K, what); }
+  static void checkTransform(const Transform<S>& X, const std::string& what) { validate::transform(X, what); }
+  void checkInertia(const RigidInertia<S>& M, const std::string& what) const { validate::inertia(M, what, allow_degenerate_); }
   static void checkJoint(const Joint<S>& j, const std::string& what) {
     using std::abs;
     if (j.type == JointType::General) {
@@ -233,6 +198,7 @@ class ModelBuilder {
     }
   }
 
+  bool allow_degenerate_ = false;
   bool has_base_ = false;
   BodySpec base_;
   BaseMode base_mode_ = BaseMode::Fixed;
@@ -416,6 +382,26 @@ Model<S> ModelBuilder<S>::build() const {
     if (f.end_effector) m.end_effectors_.push_back(static_cast<Index>(m.frames_.size() - 1));
   }
   m.gravity_ = gravity_;
+
+  // with degenerate inertias, every joint must still move some inertia: Φᵢ^T Iᶜᵢ Φᵢ ≻ 0 (composite inertia of the
+  // subtree of i, at the neutral configuration)
+  if (allow_degenerate_) {
+    std::vector<RigidInertia<S>> Ic(m.inertias_);
+    for (Index i = N; i-- > 1;) {
+      const Joint<S>& j = m.joints_[i];
+      const Transform<S> X_up = jointTransform(j, m.q_rest_.segment(m.q_index_[i], j.nq)) * m.joint_placements_[i];
+      Ic[m.parent_[i]] += Ic[i].transformedBack(X_up);
+    }
+    for (Index i = 0; i < N; ++i) {
+      const Joint<S>& j = m.joints_[i];
+      if (j.nv == 0) continue;
+      const MatrixX<S> Mjj = j.Phi.leftCols(j.nv).transpose() * Ic[i].toMatrix() * j.Phi.leftCols(j.nv);
+      Eigen::SelfAdjointEigenSolver<MatrixX<S>> es(Mjj);
+      if (!(es.eigenvalues().minCoeff() > S(1e-12) * (S(1) + Mjj.norm())))
+        fail("joint '" + m.joint_names_[i] + "' (body '" + m.body_names_[i] +
+             "'): the bodies it moves have no inertia along its motion, which makes the dynamics singular");
+    }
+  }
   return m;
 }
 

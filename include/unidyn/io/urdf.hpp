@@ -1,0 +1,273 @@
+#pragma once
+/// URDF import (component unidyn::urdf, with urdfdom): a file or an XML string to the unified model.
+///
+/// - The root link becomes the base (body 0) and its joint `root_joint`; the base mode is the caller's choice.
+/// - Joint order: depth first from the root, the children of a link in urdfdom's order (by joint name, as
+///   Pinocchio's parser); `q`/`v` follow it.
+/// - revolute, continuous → revolute (continuous: no position limits, q = θ); prismatic; floating → free
+///   (q = position, quaternion x y z w); planar → planar (the joint's axis must be its z axis); fixed → merged:
+///   the child's inertia is lumped into the moving body that carries it (exactly, by the parallel-axis rule) and
+///   the child link stays reachable as a frame of that name.
+/// - Links without <inertial> are massless, and point masses (zero rotational inertia) are accepted; a model in
+///   which a joint would then move no inertia is rejected, naming the joint.
+/// - Mimic joints are loaded as independent joints, with a warning (as Pinocchio does by default).
+/// - Axes that are not unit length are normalised, with a warning; a zero axis is an error.
+/// Every error is a UrdfError whose message starts with the file (or "<string>") and names the link or joint.
+/// urdfdom reports parse errors through console_bridge; they are captured into the exception, not printed.
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <sstream>
+
+#include "unidyn/model/builder.hpp"
+
+namespace unidyn::urdf {
+
+class UrdfError : public ModelError {
+ public:
+  using ModelError::ModelError;
+};
+
+/// A joint (or one of its DoF) to make passive, with its force law.
+struct PassiveJoint {
+  std::string joint;
+  ForceLaw law = ForceLaw::Free;
+  double stiffness = 0.0;  // K, for ForceLaw::SpringDamper
+  double damping = 0.0;    // D, for ForceLaw::SpringDamper
+  int dof = -1;            // −1: every DoF of the joint
+};
+
+struct LoadOptions {
+  BaseMode base = BaseMode::Fixed;
+  Joint<double> mobile_joint = Joint<double>::planar();  // the base joint for BaseMode::Mobile
+  std::vector<PassiveJoint> passive;
+  Vector3<double> gravity = Vector3<double>::Zero();
+  /// Called with each warning (mimic joints, normalised axes); by default they go to std::cerr.
+  std::function<void(const std::string&)> warning;
+};
+
+/// What the loader did beyond the model itself.
+struct LoadReport {
+  struct Mimic {
+    std::string joint, mimicked;
+    double multiplier, offset;
+  };
+  std::vector<std::string> warnings;
+  std::vector<std::string> merged_links;  // links carried by fixed joints, now frames on their moving body
+  std::vector<Mimic> mimics;
+};
+
+namespace detail {
+
+// Collects console_bridge messages while alive (urdfdom logs its parse errors there) and restores the
+// previous handler afterwards. console_bridge's handler is process-global: do not load from two threads at once.
+class CaptureLog : public console_bridge::OutputHandler {
+ public:
+  CaptureLog() { console_bridge::useOutputHandler(this); }
+  ~CaptureLog() override { console_bridge::restorePreviousOutputHandler(); }
+  CaptureLog(const CaptureLog&) = delete;
+  CaptureLog& operator=(const CaptureLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages_ += (messages_.empty() ? "" : "; ") + text;
+  }
+  const std::string& messages() const { return messages_; }
+
+ private:
+  std::string messages_;
+};
+
+inline Transform<double> toTransform(const ::urdf::Pose& p, const std::string& what) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  const Vector3<double> pos(p.position.x, p.position.y, p.position.z);
+  validate::finite(pos, what + " position");
+  validate::finite(Eigen::Vector4d(x, y, z, w), what + " rotation");
+  const Quaternion<double> q(w, x, y, z);
+  if (!(q.norm() > 0.5)) validate::fail(what + ": rotation quaternion has norm " + validate::num(q.norm()));
+  return Transform<double>::fromPose(q.normalized().toRotationMatrix(), pos);
+}
+
+inline RigidInertia<double> toInertia(const ::urdf::Link& link, const std::string& what) {
+  if (!link.inertial) return RigidInertia<double>::Zero();
+  const ::urdf::Inertial& in = *link.inertial;
+  const Transform<double> X = toTransform(in.origin, what + " inertial origin");
+  Matrix3<double> I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  validate::finite(I, what + " inertia");
+  if (!std::isfinite(in.mass)) validate::fail(what + ": mass is not finite");
+  if (in.mass < 0.0) validate::fail(what + ": mass must not be negative, got " + validate::num(in.mass));
+  if (in.mass == 0.0 && I.isZero(0.0)) return RigidInertia<double>::Zero();
+  const Matrix3<double> R = X.rotationMatrix();
+  const RigidInertia<double> M = RigidInertia<double>::fromMassComInertia(in.mass, X.r, R * I * R.transpose());
+  validate::inertia(M, what, /*degenerate=*/true);
+  return M;
+}
+
+inline Vector3<double> unitAxis(const ::urdf::Joint& j, const std::string& what, LoadReport& report) {
+  Vector3<double> a(j.axis.x, j.axis.y, j.axis.z);
+  validate::finite(a, what + " axis");
+  const double n = a.norm();
+  if (!(n > 1e-12)) validate::fail(what + ": axis is zero");
+  if (std::abs(n - 1.0) > 1e-9) {
+    report.warnings.push_back(what + ": axis " + validate::vec(a) + " is not unit length; normalised");
+    a /= n;
+  }
+  return a;
+}
+
+struct Loader {
+  const LoadOptions& opt;
+  LoadReport& report;
+  struct Body {
+    std::string name, parent, joint_name;
+    Joint<double> joint;
+    Transform<double> placement;
+    RigidInertia<double> inertia;
+    bool limited = false;
+    double lower = 0, upper = 0, velocity = 0, effort = 0;
+    bool has_limits = false;
+  };
+  std::vector<Body> bodies;  // depth-first order, [0] = root
+  struct FrameSpec {
+    std::string name, body;
+    Transform<double> placement;
+  };
+  std::vector<FrameSpec> frames;
+
+  // Link `link` rides on bodies[b] with X_BL from the body frame to the link frame.
+  void visit(const ::urdf::Link& link, size_t b, const Transform<double>& X_BL) {
+    const std::string lwhat = "link '" + link.name + "'";
+    bodies[b].inertia += toInertia(link, lwhat).transformedBack(X_BL);
+    if (link.name != bodies[b].name) {
+      frames.push_back({link.name, bodies[b].name, X_BL});
+      report.merged_links.push_back(link.name);
+    }
+    for (const auto& jp : link.child_joints) {
+      const ::urdf::Joint& j = *jp;
+      const std::string jwhat = "joint '" + j.name + "'";
+      ::urdf::LinkConstSharedPtr c;
+      for (const auto& cl : link.child_links)
+        if (cl->name == j.child_link_name) c = cl;
+      if (!c) validate::fail(jwhat + ": child link '" + j.child_link_name + "' not found");
+      const Transform<double> X_LJ = toTransform(j.parent_to_joint_origin_transform, jwhat + " origin");
+      if (j.mimic) {
+        report.mimics.push_back({j.name, j.mimic->joint_name, j.mimic->multiplier, j.mimic->offset});
+        report.warnings.push_back(jwhat + " mimics '" + j.mimic->joint_name + "': loaded as an independent joint");
+      }
+      if (j.type == ::urdf::Joint::FIXED) {
+        visit(*c, b, X_LJ * X_BL);
+        continue;
+      }
+      Body nb;
+      nb.name = c->name;
+      nb.parent = bodies[b].name;
+      nb.joint_name = j.name;
+      nb.placement = X_LJ * X_BL;
+      switch (j.type) {
+        case ::urdf::Joint::REVOLUTE:
+        case ::urdf::Joint::CONTINUOUS: nb.joint = Joint<double>::revolute(unitAxis(j, jwhat, report)); break;
+        case ::urdf::Joint::PRISMATIC: nb.joint = Joint<double>::prismatic(unitAxis(j, jwhat, report)); break;
+        case ::urdf::Joint::FLOATING: nb.joint = Joint<double>::free(); break;
+        case ::urdf::Joint::PLANAR: {
+          const Vector3<double> a = unitAxis(j, jwhat, report);
+          if (std::abs(std::abs(a.z()) - 1.0) > 1e-9)
+            validate::fail(jwhat + ": planar joints are supported with axis (0 0 1) only, got " + validate::vec(a));
+          nb.joint = Joint<double>::planar();
+          break;
+        }
+        default: validate::fail(jwhat + ": unknown joint type");
+      }
+      if (j.limits && (j.type == ::urdf::Joint::REVOLUTE || j.type == ::urdf::Joint::PRISMATIC ||
+                       j.type == ::urdf::Joint::CONTINUOUS)) {
+        nb.has_limits = true;
+        nb.limited = j.type != ::urdf::Joint::CONTINUOUS;
+        nb.lower = j.limits->lower;
+        nb.upper = j.limits->upper;
+        nb.velocity = j.limits->velocity;
+        nb.effort = j.limits->effort;
+      }
+      bodies.push_back(nb);
+      visit(*c, bodies.size() - 1, Transform<double>());
+    }
+  }
+
+  Model<double> build() {
+    ModelBuilder<double> b;
+    b.allowDegenerateInertias();
+    const Body& root = bodies[0];
+    b.setBase(root.name, root.inertia, opt.base, opt.mobile_joint, "root_joint");
+    const double inf = std::numeric_limits<double>::infinity();
+    for (size_t k = 1; k < bodies.size(); ++k) {
+      const Body& bd = bodies[k];
+      b.addBody(bd.name, bd.parent, bd.joint_name, bd.joint, bd.placement, bd.inertia);
+      if (bd.has_limits) {
+        const auto one = [](double x) { return VectorX<double>::Constant(1, x); };
+        b.setLimits(bd.joint_name, one(bd.limited ? bd.lower : -inf), one(bd.limited ? bd.upper : inf),
+                    one(bd.velocity), one(bd.effort));
+      }
+    }
+    for (const FrameSpec& f : frames) b.addFrame(f.name, f.body, f.placement);
+    for (const PassiveJoint& p : opt.passive) b.setForceLaw(p.joint, p.law, p.stiffness, p.damping, p.dof);
+    b.setGravity(opt.gravity);
+    return b.build();
+  }
+};
+
+}  // namespace detail
+
+/// Load a model from URDF text. `source` names the text in error messages (a file path, or "<string>").
+inline Model<double> loadModelFromString(const std::string& xml, const LoadOptions& options = {},
+                                         LoadReport* report = nullptr, const std::string& source = "<string>") {
+  LoadReport local;
+  LoadReport& rep = report ? *report : local;
+  rep = LoadReport();
+  try {
+    ::urdf::ModelInterfaceSharedPtr urdf;
+    {
+      detail::CaptureLog log;
+      try {
+        urdf = ::urdf::parseURDF(xml);
+      } catch (const std::exception& e) {
+        throw UrdfError("unidyn: " + source + ": invalid URDF: " + e.what());
+      }
+      if (!urdf)
+        throw UrdfError("unidyn: " + source + ": invalid URDF: " + (log.messages().empty() ? "urdfdom rejected it" : log.messages()));
+    }
+    const ::urdf::LinkConstSharedPtr root = urdf->getRoot();
+    if (!root) throw UrdfError("unidyn: " + source + ": invalid URDF: no root link");
+    detail::Loader loader{options, rep, {}, {}};
+    loader.bodies.push_back(detail::Loader::Body{root->name, "", "root_joint", Joint<double>::fixed(), Transform<double>(),
+                                                 RigidInertia<double>::Zero()});
+    loader.visit(*root, 0, Transform<double>());
+    Model<double> model = loader.build();
+    for (const std::string& w : rep.warnings) {
+      if (options.warning) options.warning(source + ": " + w);
+      else std::cerr << "unidyn: warning: " << source << ": " << w << "\n";
+    }
+    return model;
+  } catch (const UrdfError&) {
+    throw;
+  } catch (const ModelError& e) {
+    // "unidyn: <what>: <problem>" → "unidyn: <source>: <what>: <problem>"
+    std::string msg = e.what();
+    const std::string prefix = "unidyn: ";
+    if (msg.compare(0, prefix.size(), prefix) == 0) msg = msg.substr(prefix.size());
+    throw UrdfError("unidyn: " + source + ": " + msg);
+  }
+}
+
+/// Load a model from a URDF file.
+inline Model<double> loadModel(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UrdfError("unidyn: " + path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw UrdfError("unidyn: " + path + ": cannot read file");
+  return loadModelFromString(ss.str(), options, report, path);
+}
+
+}  // namespace unidyn::urdf

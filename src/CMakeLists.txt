@@ -1,0 +1,6 @@
+# The `unidyn` command-line tool (subcommands: info; later eval, bench, sim).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(unidyn_cli main.cpp)
+set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
+target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
+install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
