@@ -1,0 +1,162 @@
+// URDF import: the mapping to the unified model, and every error case naming the file and the culprit.
+#include <catch2/catch.hpp>
+
+#include "support/random_model.hpp"
+#include "unidyn/io/urdf.hpp"
+
+using namespace unidyn;
+using Catch::Matchers::Contains;
+using S = double;
+using test::relErr;
+
+namespace {
+std::string robot(const std::string& links, const std::string& joints) {
+  return "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n" + links + joints + "</robot>\n";
+}
+std::string link(const std::string& name, const std::string& inertial =
+    "<inertial><origin xyz=\"0.1 0 0\" rpy=\"0 0 0\"/><mass value=\"2\"/>"
+    "<inertia ixx=\"0.02\" ixy=\"0\" ixz=\"0\" iyy=\"0.03\" iyz=\"0\" izz=\"0.04\"/></inertial>") {
+  return "  <link name=\"" + name + "\">" + inertial + "</link>\n";
+}
+std::string joint(const std::string& name, const std::string& type, const std::string& parent, const std::string& child,
+                  const std::string& extra = "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"2\"/>",
+                  const std::string& origin = "<origin xyz=\"0 0 0.5\" rpy=\"0 0 0\"/>") {
+  return "  <joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+         "\"/>" + origin + extra + "</joint>\n";
+}
+Model<S> load(const std::string& xml, unidyn::urdf::LoadOptions opt = {}, unidyn::urdf::LoadReport* rep = nullptr) {
+  if (!opt.warning) opt.warning = [](const std::string&) {};
+  return unidyn::urdf::loadModelFromString(xml, opt, rep, "test.urdf");
+}
+}  // namespace
+
+TEST_CASE("URDF joints, limits, fixed-joint merging and frames", "[urdf]") {
+  const std::string xml = robot(link("base") + link("l1") + link("l2") + link("tool", "") + link("cam") + link("slider") +
+                                    link("float") + link("plane"),
+                                joint("j1", "revolute", "base", "l1") +
+                                    joint("j2", "continuous", "l1", "l2", "<axis xyz=\"0 2 0\"/><limit effort=\"5\" velocity=\"3\"/>") +
+                                    joint("j_tool", "fixed", "l2", "tool", "", "<origin xyz=\"0 0 0.1\" rpy=\"0.1 0.2 0.3\"/>") +
+                                    joint("j_cam", "fixed", "tool", "cam", "", "<origin xyz=\"0.05 0 0\" rpy=\"0 0 1\"/>") +
+                                    joint("j3", "prismatic", "base", "slider", "<axis xyz=\"1 0 0\"/><limit lower=\"0\" upper=\"0.3\" effort=\"100\" velocity=\"1\"/>") +
+                                    joint("j4", "floating", "slider", "float", "") + joint("j5", "planar", "float", "plane", "<axis xyz=\"0 0 1\"/>"));
+  unidyn::urdf::LoadReport rep;
+  const Model<S> m = load(xml, {}, &rep);
+  REQUIRE(m.bodies() == 6);  // tool and cam merged into l2
+  // depth first, children by joint name: j1 (l1, l2) before j3 (slider, float, plane)
+  CHECK(m.bodyName(1) == "l1");
+  CHECK(m.bodyName(2) == "l2");
+  CHECK(m.bodyName(3) == "slider");
+  CHECK(m.jointName(0) == "root_joint");
+  CHECK(m.joint(1).type == JointType::Revolute);
+  CHECK(m.joint(2).type == JointType::Revolute);
+  CHECK(m.joint(2).axis == Vector3<S>::UnitY());  // normalised
+  CHECK(m.joint(3).type == JointType::Prismatic);
+  CHECK(m.joint(4).type == JointType::Free);
+  CHECK(m.joint(5).type == JointType::Planar);
+  CHECK(m.nq() == 1 + 1 + 1 + 7 + 3);
+  CHECK(rep.warnings.size() == 1);
+  CHECK_THAT(rep.warnings[0], Contains("joint 'j2'") && Contains("normalised"));
+  CHECK(rep.merged_links == std::vector<std::string>{"tool", "cam"});
+  // limits
+  CHECK(m.lowerLimits()[m.qIndex(1)] == -1);
+  CHECK(m.upperLimits()[m.qIndex(1)] == 1);
+  CHECK(m.effortLimits()[m.vIndex(1)] == 10);
+  CHECK(std::isinf(m.lowerLimits()[m.qIndex(2)]));  // continuous
+  CHECK(m.velocityLimits()[m.vIndex(2)] == 3);
+  CHECK(m.upperLimits()[m.qIndex(3)] == 0.3);
+  // mass: 7 links with inertial of 2 kg (tool has none)
+  CHECK(m.totalMass() == Approx(14.0));
+  // merged links keep their placement as frames: cam = l2 · X(j_tool) · X(j_cam)
+  const Index cam = m.frameId("cam");
+  CHECK(m.frame(cam).body == 2);
+  const Transform<S> X_tool = Transform<S>::fromPose(
+      Matrix3<S>(Eigen::AngleAxisd(0.3, Vector3<S>::UnitZ()) * Eigen::AngleAxisd(0.2, Vector3<S>::UnitY()) *
+                 Eigen::AngleAxisd(0.1, Vector3<S>::UnitX())), Vector3<S>(0, 0, 0.1));
+  const Transform<S> X_cam = Transform<S>::fromPose(Matrix3<S>(Eigen::AngleAxisd(1.0, Vector3<S>::UnitZ())), Vector3<S>(0.05, 0, 0));
+  CHECK(relErr(m.frame(cam).placement.toMatrix(), (X_cam * X_tool).toMatrix()) < 1e-15);
+  // the lumped inertia of l2 is exact: l2 + cam (tool is massless), by the parallel-axis rule
+  const RigidInertia<S> I_link = RigidInertia<S>::fromMassComInertia(2, Vector3<S>(0.1, 0, 0), Vector3<S>(0.02, 0.03, 0.04).asDiagonal());
+  const RigidInertia<S> expected = I_link + I_link.transformedBack(X_cam * X_tool);
+  CHECK(relErr(m.inertia(2).toMatrix(), expected.toMatrix()) < 1e-15);
+}
+
+TEST_CASE("URDF base modes, passive joints, mimic joints, gravity", "[urdf]") {
+  const std::string xml = robot(link("base") + link("l1") + link("l2"),
+                                joint("j1", "revolute", "base", "l1") +
+                                    joint("j2", "revolute", "l1", "l2", "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/><mimic joint=\"j1\" multiplier=\"2\" offset=\"0.1\"/>"));
+  unidyn::urdf::LoadOptions opt;
+  opt.base = BaseMode::FreeFloating;
+  opt.passive.push_back({"j2", ForceLaw::SpringDamper, 3.0, 0.2, -1});
+  opt.gravity = Vector3<S>(0, 0, -9.81);
+  std::vector<std::string> warnings;
+  opt.warning = [&](const std::string& w) { warnings.push_back(w); };
+  unidyn::urdf::LoadReport rep;
+  const Model<S> m = unidyn::urdf::loadModelFromString(xml, opt, &rep, "mimic.urdf");
+  CHECK(m.baseMode() == BaseMode::FreeFloating);
+  CHECK(m.nv() == 8);
+  CHECK(m.forceLaw(7) == ForceLaw::SpringDamper);
+  CHECK(m.stiffness()[7] == 3.0);
+  CHECK(m.gravity().z() == -9.81);
+  REQUIRE(rep.mimics.size() == 1);
+  CHECK(rep.mimics[0].mimicked == "j1");
+  CHECK(rep.mimics[0].multiplier == 2.0);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Contains("mimic.urdf") && Contains("joint 'j2' mimics 'j1'"));
+
+  unidyn::urdf::LoadOptions bad = opt;
+  bad.passive = {{"nope", ForceLaw::Free, 0, 0, -1}};
+  CHECK_THROWS_WITH(unidyn::urdf::loadModelFromString(xml, bad, nullptr, "mimic.urdf"), Contains("mimic.urdf") && Contains("'nope'"));
+}
+
+TEST_CASE("URDF errors name the file and the culprit", "[urdf]") {
+  const auto expectError = [](const std::string& xml, const std::string& culprit) {
+    INFO(xml);
+    CHECK_THROWS_AS(load(xml), unidyn::urdf::UrdfError);
+    CHECK_THROWS_WITH(load(xml), Contains("test.urdf") && Contains(culprit));
+  };
+  const std::string two = link("base") + link("l1");
+  expectError("<robot name=\"r\"><link name=\"a\"></robot>", "invalid URDF");                        // malformed XML
+  expectError("this is not xml", "invalid URDF");
+  expectError(robot(link("a") + link("b"), ""), "invalid URDF");                                     // several roots
+  expectError(robot(two, joint("j1", "revolute", "base", "ghost")), "ghost");                          // missing link
+  expectError(robot(two, joint("j1", "hinge", "base", "l1")), "hinge");                                // unknown type
+  expectError(robot(two, joint("j1", "revolute", "base", "l1", "<axis xyz=\"0 0 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>")),
+              "joint 'j1': axis is zero");
+  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"-1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+                    joint("j1", "revolute", "base", "l1")),
+              "link 'l1': mass must not be negative");
+  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"-1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+                    joint("j1", "revolute", "base", "l1")),
+              "link 'l1': rotational inertia about the centre of mass is not positive semi-definite");
+  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+                    joint("j1", "revolute", "base", "l1")),
+              "link 'l1': principal moments");
+  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"nan\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+                    joint("j1", "revolute", "base", "l1")),
+              "l1");
+  expectError(robot(two, joint("j1", "revolute", "base", "l1", "<axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>",
+                               "<origin xyz=\"0 inf 0\"/>")),
+              "j1");
+  expectError(robot(two, joint("j1", "planar", "base", "l1", "<axis xyz=\"1 0 0\"/>")), "joint 'j1': planar joints are supported with axis (0 0 1) only");
+  // a massless link moved by a joint with nothing below it: singular dynamics
+  expectError(robot(link("base") + link("l1", ""), joint("j1", "revolute", "base", "l1")),
+              "joint 'j1' (body 'l1'): the bodies it moves have no inertia");
+  // a point mass on the axis of its revolute joint: also singular
+  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial>"),
+                    joint("j1", "revolute", "base", "l1")),
+              "joint 'j1'");
+  // duplicate link names
+  expectError(robot(link("base") + link("base"), ""), "base");
+
+  CHECK_THROWS_WITH(unidyn::urdf::loadModel("/nonexistent/robot.urdf"), Contains("/nonexistent/robot.urdf") && Contains("cannot open file"));
+}
+
+TEST_CASE("massless links that keep the dynamics regular are accepted", "[urdf]") {
+  // two orthogonal joints through a massless link: the massive child makes both DoF move inertia
+  const std::string xml = robot(link("base") + link("mid", "") + link("l2"),
+                                joint("j1", "revolute", "base", "mid") +
+                                    joint("j2", "revolute", "mid", "l2", "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>"));
+  const Model<S> m = load(xml);
+  CHECK(m.bodies() == 3);
+  CHECK(m.inertia(1).mass == 0.0);
+}
