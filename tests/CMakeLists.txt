@@ -16,6 +16,7 @@ unidyn_test(test_builder test_builder.cpp)
 unidyn_test(test_configuration test_configuration.cpp)
 unidyn_test(test_kinematics test_kinematics.cpp)
 unidyn_test(test_reference test_reference.cpp)
+unidyn_test(test_dynamics test_dynamics.cpp)
 # counts every global operator new: its own executable, no Catch2 main shared with others
 unidyn_test(test_allocation test_allocation.cpp)
 
@@ -24,9 +25,22 @@ if(TARGET unidyn::urdf)
   unidyn_test(test_urdf test_urdf.cpp)
   target_link_libraries(test_urdf PRIVATE unidyn::urdf)
   target_compile_definitions(test_urdf PRIVATE UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  unidyn_test(test_urdf_regressions test_urdf_regressions.cpp)
+  target_link_libraries(test_urdf_regressions PRIVATE unidyn::urdf)
+  # URDF export: round trips through the loader; the space robot family and its committed models/*.urdf
+  unidyn_test(test_urdf_writer test_urdf_writer.cpp)
+  target_link_libraries(test_urdf_writer PRIVATE unidyn::urdf)
+  unidyn_test(test_space_robot test_space_robot.cpp)
+  target_link_libraries(test_space_robot PRIVATE unidyn::urdf)
+  target_compile_definitions(test_space_robot PRIVATE UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # the installed package, consumed by an external project
 add_subdirectory(package)
 # cross-checks against Pinocchio (skipped, visibly, when it is not found)
 add_subdirectory(pinocchio)
+
+# ---- the `unidyn` command-line tool (src/): tests/cli -----------------------------------------------------
+if(TARGET unidyn_cli)
+  add_subdirectory(cli)
+endif()

@@ -109,3 +109,32 @@ TEST_CASE("kinematics calls do not allocate", "[allocation]") {
     CHECK(allocations([&] { normalize(m, q_out); }) == 0);
   }
 }
+
+TEST_CASE("dynamics calls do not allocate", "[allocation]") {
+  for (BaseMode mode : {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::Flexible}) {
+    test::RandomTree<S> r(900 + static_cast<int>(mode));
+    const Model<S> m = r.tree(mode, 20, 4, /*gravity=*/true);
+    Data<S> d(m);
+    const VectorX<S> q = r.config(m), v = r.velocity(m), a = r.velocity(m), tau = r.velocity(m);
+    std::vector<Force<S>> fext(m.bodies(), Force<S>::Zero());
+    INFO("base mode " << toString(mode));
+    CHECK(allocations([&] { rnea(m, d, q, v, a); }) == 0);
+    CHECK(allocations([&] { rnea(m, d, q, v, a, &fext); }) == 0);
+    CHECK(allocations([&] { jointReactions(m, d); }) == 0);
+    CHECK(allocations([&] { nonLinearEffects(m, d, q, v); }) == 0);
+    CHECK(allocations([&] { gravityVector(m, d, q); }) == 0);
+    CHECK(allocations([&] { crba(m, d, q); }) == 0);
+    CHECK(allocations([&] { aba(m, d, q, v, tau); }) == 0);
+    CHECK(allocations([&] { aba(m, d, q, v, tau, &fext); }) == 0);
+    CHECK(allocations([&] { passiveForces(m, d, q, v, tau); }) == 0);
+    CHECK(allocations([&] {
+            forwardKinematics(m, d, q, v);
+            kineticEnergy(m, d);
+            potentialEnergy(m, d);
+            spatialMomentum(m, d);
+            centerOfMass(m, d);
+            (void)momentumAboutBase(d);
+            (void)centroidalMomentum(d);
+          }) == 0);
+  }
+}

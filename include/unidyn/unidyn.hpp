@@ -14,6 +14,11 @@
 #include "unidyn/model/data.hpp"
 #include "unidyn/algorithm/kinematics.hpp"
 #include "unidyn/algorithm/jacobian.hpp"
+#include "unidyn/algorithm/rnea.hpp"
+#include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/aba.hpp"
+#include "unidyn/algorithm/energy.hpp"
+#include "unidyn/algorithm/passive.hpp"
 
 #define UNIDYN_VERSION_MAJOR 0
 #define UNIDYN_VERSION_MINOR 1

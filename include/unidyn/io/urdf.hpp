@@ -14,13 +14,20 @@
 /// - Axes that are not unit length are normalised, with a warning; a zero axis is an error.
 /// Every error is a UrdfError whose message starts with the file (or "<string>") and names the link or joint.
 /// urdfdom reports parse errors through console_bridge; they are captured into the exception, not printed.
+/// Before urdfdom sees the text, two guards against its failure modes: XML nested deeper than kMaxXmlDepth is
+/// rejected (TinyXML parses recursively and overflows the stack), and so are joint cycles (urdfdom accepts some and
+/// leaks the model on the others).
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>  // urdfdom 3's XML parser (its CMake target links it)
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "unidyn/model/builder.hpp"
@@ -61,7 +68,94 @@ struct LoadReport {
   std::vector<Mimic> mimics;
 };
 
+/// Deepest element nesting accepted (TinyXML recurses once per level; URDFs nest about 5 deep).
+constexpr size_t kMaxXmlDepth = 256;
+
 namespace detail {
+
+// An upper bound of the element nesting depth TinyXML reaches parsing `s`: start tags that are not self-closing
+// ("<" + letter, '_' or a non-ASCII byte, up to ">" outside quoted values) open a level, end tags close one;
+// comments, CDATA and other "<" constructs are skipped the way TinyXML skips them.
+inline size_t xmlNestingDepth(const std::string& s) {
+  size_t depth = 0, deepest = 0, i = 0;
+  const size_t n = s.size();
+  const auto skipPast = [&](const char* end, size_t from) {
+    const size_t e = s.find(end, from);
+    return e == std::string::npos ? n : e + std::char_traits<char>::length(end);
+  };
+  while ((i = s.find('<', i)) != std::string::npos) {
+    const unsigned char c = i + 1 < n ? static_cast<unsigned char>(s[i + 1]) : 0;
+    if (s.compare(i, 4, "<!--") == 0) {
+      i = skipPast("-->", i + 4);
+    } else if (s.compare(i, 9, "<![CDATA[") == 0) {
+      i = skipPast("]]>", i + 9);
+    } else if (c == '/') {
+      if (depth > 0) --depth;
+      i += 2;
+    } else if (std::isalpha(c) || c == '_' || c >= 127) {
+      size_t j = i + 1;
+      char quote = 0;
+      for (; j < n; ++j) {
+        if (quote) {
+          if (s[j] == quote) quote = 0;
+        } else if (s[j] == '"' || s[j] == '\'') {
+          quote = s[j];
+        } else if (s[j] == '>') {
+          break;
+        }
+      }
+      if (!(j < n && s[j - 1] == '/')) deepest = std::max(deepest, ++depth);
+      i = j;
+    } else {
+      i = skipPast(">", i + 1);  // declaration, DOCTYPE, anything else TinyXML reads as "unknown"
+    }
+  }
+  return deepest;
+}
+
+// A joint on a cycle of the joint graph (parent link → child link) as urdfdom will read it from `xml`, or "" if it is
+// acyclic. urdfdom links each link to its children by shared_ptr, so such a cycle is a reference cycle: it accepts
+// some (a link its own parent, or a cycle the root does not reach) and leaks the parsed model when it rejects the URDF
+// for another reason.
+inline std::string jointCycle(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (!robot) return "";
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> children;  // link → (joint, child link)
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    const char* name = j->Attribute("name");
+    const char* parent = p ? p->Attribute("link") : nullptr;
+    const char* child = c ? c->Attribute("link") : nullptr;
+    if (name && parent && child) children[parent].emplace_back(name, child);
+  }
+  std::map<std::string, int> state;  // 1: on the depth-first path, 2: done
+  for (const auto& start : children) {
+    if (state[start.first]) continue;
+    state[start.first] = 1;
+    std::vector<std::pair<std::string, size_t>> path{{start.first, 0}};
+    while (!path.empty()) {
+      const std::string link = path.back().first;
+      const size_t k = path.back().second++;
+      const auto it = children.find(link);
+      if (it == children.end() || k >= it->second.size()) {
+        state[link] = 2;
+        path.pop_back();
+        continue;
+      }
+      const std::string& child = it->second[k].second;
+      int& st = state[child];
+      if (st == 1) return it->second[k].first;
+      if (st == 0) {
+        st = 1;
+        path.emplace_back(child, 0);
+      }
+    }
+  }
+  return "";
+}
 
 // Collects console_bridge messages while alive (urdfdom logs its parse errors there) and restores the
 // previous handler afterwards. console_bridge's handler is process-global: do not load from two threads at once.
@@ -137,6 +231,7 @@ struct Loader {
     Transform<double> placement;
   };
   std::vector<FrameSpec> frames;
+  std::map<std::string, std::string> parent_joint;  // link → the joint that reached it from the root
 
   // Link `link` rides on bodies[b] with X_BL from the body frame to the link frame.
   void visit(const ::urdf::Link& link, size_t b, const Transform<double>& X_BL) {
@@ -153,6 +248,10 @@ struct Loader {
       for (const auto& cl : link.child_links)
         if (cl->name == j.child_link_name) c = cl;
       if (!c) validate::fail(jwhat + ": child link '" + j.child_link_name + "' not found");
+      // urdfdom accepts a link with several parent joints: each would repeat its subtree (exponentially, when nested)
+      if (!parent_joint.emplace(c->name, j.name).second)
+        validate::fail(jwhat + ": child link '" + c->name + "' already has the parent joint '" + parent_joint[c->name] +
+                       "' (a link has at most one)");
       const Transform<double> X_LJ = toTransform(j.parent_to_joint_origin_transform, jwhat + " origin");
       if (j.mimic) {
         report.mimics.push_back({j.name, j.mimic->joint_name, j.mimic->multiplier, j.mimic->offset});
@@ -226,6 +325,12 @@ inline Model<double> loadModelFromString(const std::string& xml, const LoadOptio
   LoadReport& rep = report ? *report : local;
   rep = LoadReport();
   try {
+    if (detail::xmlNestingDepth(xml) > kMaxXmlDepth)
+      throw UrdfError("unidyn: " + source + ": invalid URDF: XML elements nested more than " + std::to_string(kMaxXmlDepth) +
+                      " deep");
+    const std::string cycle = detail::jointCycle(xml);
+    if (!cycle.empty())
+      throw UrdfError("unidyn: " + source + ": invalid URDF: joint '" + cycle + "' closes a cycle (the joints must form a tree)");
     ::urdf::ModelInterfaceSharedPtr urdf;
     {
       detail::CaptureLog log;
@@ -239,7 +344,7 @@ inline Model<double> loadModelFromString(const std::string& xml, const LoadOptio
     }
     const ::urdf::LinkConstSharedPtr root = urdf->getRoot();
     if (!root) throw UrdfError("unidyn: " + source + ": invalid URDF: no root link");
-    detail::Loader loader{options, rep, {}, {}};
+    detail::Loader loader{options, rep, {}, {}, {}};
     loader.bodies.push_back(detail::Loader::Body{root->name, "", "root_joint", Joint<double>::fixed(), Transform<double>(),
                                                  RigidInertia<double>::Zero()});
     loader.visit(*root, 0, Transform<double>());

@@ -355,9 +355,10 @@ Model<S> ModelBuilder<S>::build() const {
     if (it == joint_of.end()) fail("limits name an unknown joint '" + name + "'");
     const Index i = index_of[it->second];
     const Joint<S>& j = m.joints_[i];
+    const std::string& jname = name;  // C++17 lambdas cannot capture structured bindings (clang rejects it)
     auto check = [&](const VectorX<S>& x, Index n, const char* which) {
       if (x.size() != n)
-        fail("limits of joint '" + name + "': " + which + " needs " + std::to_string(n) + " values, got " +
+        fail("limits of joint '" + jname + "': " + which + " needs " + std::to_string(n) + " values, got " +
              std::to_string(x.size()));
     };
     check(lim.lower, j.nq, "lower");

@@ -21,7 +21,21 @@ struct Data {
         J(Matrix6X<S>::Zero(6, model.nv())),
         J_ee(MatrixX<S>::Zero(6 * static_cast<Index>(model.endEffectors().size()), model.nv())),
         V_ee(VectorX<S>::Zero(6 * static_cast<Index>(model.endEffectors().size()))),
-        drift_ee(VectorX<S>::Zero(6 * static_cast<Index>(model.endEffectors().size()))) {}
+        drift_ee(VectorX<S>::Zero(6 * static_cast<Index>(model.endEffectors().size()))),
+        A_g(model.bodies(), Motion<S>::Zero()),
+        f(model.bodies(), Force<S>::Zero()),
+        reaction(model.bodies(), Vector6<S>::Zero()),
+        tau(VectorX<S>::Zero(model.nv())),
+        Ic(model.bodies()),
+        M(MatrixX<S>::Zero(model.nv(), model.nv())),
+        Ia(model.bodies(), Matrix6<S>::Zero()),
+        pA(model.bodies(), Force<S>::Zero()),
+        U(model.bodies(), Matrix6<S>::Zero()),
+        Dinv(model.bodies(), Matrix6<S>::Zero()),
+        u(model.bodies(), Vector6<S>::Zero()),
+        c(model.bodies(), Motion<S>::Zero()),
+        qdd(VectorX<S>::Zero(model.nv())),
+        tau_passive(VectorX<S>::Zero(model.nv())) {}
 
   // kinematics, one entry per body (size model.bodies())
   std::vector<Transform<S>> X_J;      // joint transform X_J(q), predecessor → body
@@ -39,6 +53,26 @@ struct Data {
   MatrixX<S> J_ee;    // 6m × nv, the end-effectors' Jacobians stacked in model.endEffectors() order (Eq. 14)
   VectorX<S> V_ee;    // 6m, the end-effectors' twists Ve = Jb Vb + Jq q̇
   VectorX<S> drift_ee;  // 6m, the end-effectors' J̇ q̇
+
+  // dynamics (per body unless said otherwise)
+  std::vector<Motion<S>> A_g;     // accelerations offset by the world's −g (Featherstone's a₀ = −g), RNEA and ABA
+  std::vector<Force<S>> f;        // joint interaction wrench fᵢ carried by joint i (RNEA, Eq. 19), body coords
+  std::vector<Vector6<S>> reaction;  // Φᶜᵢ^T fᵢ, first 6 − nvᵢ entries: the joint's constraint wrench
+  VectorX<S> tau;                 // nv, RNEA's generalized forces (base wrench first)
+  std::vector<RigidInertia<S>> Ic;  // composite inertia of the subtree of i (CRBA; Ic[0] is Mp for a 6-DoF base)
+  MatrixX<S> M;                   // nv × nv generalized inertia (CRBA), both triangles
+  std::vector<Matrix6<S>> Ia;     // articulated-body inertias (ABA)
+  std::vector<Force<S>> pA;       // articulated-body bias forces (ABA)
+  std::vector<Matrix6<S>> U;      // Ia Φ, first nvᵢ columns (ABA)
+  std::vector<Matrix6<S>> Dinv;   // (Φ^T Ia Φ)^{-1}, top-left nvᵢ × nvᵢ (ABA)
+  std::vector<Vector6<S>> u;      // τᵢ − Φ^T pA, first nvᵢ entries (ABA)
+  std::vector<Motion<S>> c;       // velocity-product accelerations Vᵢ × Φᵢ q̇ᵢ (ABA)
+  VectorX<S> qdd;                 // nv, ABA's accelerations (base acceleration first)
+  VectorX<S> tau_passive;         // nv, the passive force laws' generalized forces
+
+  // energy and momentum
+  S kinetic_energy = S(0), potential_energy = S(0);
+  Force<S> momentum_world = Force<S>::Zero();  // total spatial momentum, world coordinates about the world origin
 
   // centre of mass (world)
   Vector3<S> com = Vector3<S>::Zero();

@@ -1,0 +1,97 @@
+#pragma once
+/// Forward dynamics by the articulated-body algorithm, floating base included (no mass matrix is formed):
+/// q̈ from τ, with the base's acceleration first (for a 6-DoF base, V̇b as the derivative of the body-frame twist,
+/// the paper's V̇b). τ holds every generalized force, the base wrench fb first; add data.tau_passive from
+/// passiveForces for the passive laws. O(n), no heap allocation.
+
+#include "unidyn/algorithm/rnea.hpp"
+
+namespace unidyn {
+
+/// q̈ = M^{-1} (τ − C q̇ − g + Σ Jᵢ^T fext,ᵢ) into data.qdd. q: nq; v, tau: nv; fext: null or one wrench per body.
+template <typename S, typename Q, typename V, typename T>
+const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
+                      const Eigen::MatrixBase<T>& tau, const std::vector<Force<S>>* fext = nullptr) {
+  // base to tip: placements, twists, velocity-product accelerations, rigid-body inertias and bias forces
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
+    const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
+    const Index p = model.parent(i);
+    data.X_world[i] = p < 0 ? X : X * data.X_world[p];
+    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    if (p < 0) {
+      data.V[i] = vJ;
+      data.c[i] = Motion<S>::Zero();
+    } else {
+      data.V[i] = X.apply(data.V[p]) + vJ;
+      data.c[i] = data.V[i].cross(vJ);
+    }
+    const RigidInertia<S>& I = model.inertia(i);
+    data.Ia[i] = I.toMatrix();
+    data.pA[i] = biasForce(I, data.V[i]);
+    if (fext) data.pA[i] -= (*fext)[i];
+  }
+  // tip to base: articulated inertias Iᴬ and bias forces pᴬ
+  for (Index i = model.bodies(); i-- > 0;) {
+    const Joint<S>& j = model.joint(i);
+    const int d = j.nv;
+    const Index p = model.parent(i);
+    const Matrix6<S>& Ia = data.Ia[i];
+    Matrix6<S> Ia_art = Ia;
+    Force<S> pa = data.pA[i];
+    if (d == 1) {
+      // the common case: a one-DoF joint, scalar D
+      const Vector6<S> s = j.Phi.col(0);
+      const Vector6<S> U = Ia * s;
+      const S Dinv = S(1) / s.dot(U);
+      const S u = tau[model.vIndex(i)] - s.dot(data.pA[i].data);
+      data.U[i].col(0) = U;
+      data.Dinv[i](0, 0) = Dinv;
+      data.u[i][0] = u;
+      if (p < 0) continue;
+      Ia_art -= (Dinv * U) * U.transpose();
+      pa.data += Ia_art * data.c[i].data + U * (Dinv * u);
+    } else if (d > 0) {
+      const auto Phi = j.Phi.leftCols(d);
+      data.U[i].leftCols(d) = Ia * Phi;
+      const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D = Phi.transpose() * data.U[i].leftCols(d);
+      data.Dinv[i].topLeftCorner(d, d) = D.llt().solve(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Identity(d, d));
+      data.u[i].head(d) = tau.segment(model.vIndex(i), d);
+      data.u[i].head(d).noalias() -= Phi.transpose() * data.pA[i].data;
+      if (p < 0) continue;
+      const auto U = data.U[i].leftCols(d);
+      const auto Dinv = data.Dinv[i].topLeftCorner(d, d);
+      Ia_art.noalias() -= U * (Dinv * U.transpose());
+      pa.data += Ia_art * data.c[i].data + U * (Dinv * data.u[i].head(d));
+    } else {
+      if (p < 0) continue;
+      pa.data += Ia_art * data.c[i].data;
+    }
+    data.Ia[p] += transformInertiaBack(data.X_up[i], Ia_art);
+    data.pA[p] += data.X_up[i].applyTranspose(pa);
+  }
+  // base to tip: accelerations (offset by the world's −g)
+  const Motion<S> a_world = detail::gravityAcceleration(model);
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    const int d = j.nv;
+    const Index p = model.parent(i);
+    const Motion<S> a = data.X_up[i].apply(p < 0 ? a_world : data.A_g[p]) + data.c[i];
+    const Index iv = model.vIndex(i);
+    if (d == 1) {
+      const S qdd = data.Dinv[i](0, 0) * (data.u[i][0] - data.U[i].col(0).dot(a.data));
+      data.qdd[iv] = qdd;
+      data.A_g[i] = Motion<S>(Vector6<S>(a.data + j.Phi.col(0) * qdd));
+    } else if (d > 0) {
+      data.qdd.segment(iv, d).noalias() =
+          data.Dinv[i].topLeftCorner(d, d) * (data.u[i].head(d) - data.U[i].leftCols(d).transpose() * a.data);
+      data.A_g[i] = Motion<S>(Vector6<S>(a.data + j.Phi.leftCols(d) * data.qdd.segment(iv, d)));
+    } else {
+      data.A_g[i] = a;
+    }
+  }
+  return data.qdd;
+}
+
+}  // namespace unidyn

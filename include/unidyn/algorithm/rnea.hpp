@@ -1,0 +1,85 @@
+#pragma once
+/// Inverse dynamics by the recursive Newton–Euler algorithm (paper Eqs. 16–23 as a recursion), for every base
+/// mode: the base is joint 0, so for a 6-DoF base the first six entries of τ are the base wrench fb (moment
+/// first, base coordinates) that produces the given base acceleration. O(n), no heap allocation.
+///
+/// External wrenches: optional, one per body, each in that body's coordinates about its origin (see
+/// frameWrenchToBody). Gravity: the model's, as the world's fictitious acceleration −g.
+
+#include "unidyn/algorithm/kinematics.hpp"
+
+namespace unidyn {
+
+/// A wrench applied at frame f (frame coordinates, moment about the frame origin) as a body wrench.
+template <typename S>
+Force<S> frameWrenchToBody(const Model<S>& model, Index f, const Force<S>& wrench_in_frame) {
+  return model.frame(f).placement.applyTranspose(wrench_in_frame);
+}
+
+namespace detail {
+// The world's spatial acceleration −g, seen in the base's parent (world) coordinates.
+template <typename S>
+Motion<S> gravityAcceleration(const Model<S>& model) {
+  return Motion<S>(Vector3<S>::Zero(), Vector3<S>(-model.gravity()));
+}
+}  // namespace detail
+
+/// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) − Σ Jᵢ^T fext,ᵢ. q: nq; v, qdd: nv; fext: null or model.bodies() wrenches.
+/// Result in data.tau; also data.f (joint interaction wrenches) and data.A_g.
+template <typename S, typename Q, typename V, typename Qdd>
+const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
+                       const Eigen::MatrixBase<Qdd>& qdd, const std::vector<Force<S>>* fext = nullptr) {
+  const Motion<S> a_world = detail::gravityAcceleration(model);
+  // base to tip: placements, twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
+    const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
+    const Index p = model.parent(i);
+    data.X_world[i] = p < 0 ? X : X * data.X_world[p];
+    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    const Motion<S> aJ(Vector6<S>(j.Phi.leftCols(j.nv) * qdd.segment(model.vIndex(i), j.nv)));
+    if (p < 0) {
+      data.V[i] = vJ;
+      data.A_g[i] = X.apply(a_world) + aJ;
+    } else {
+      data.V[i] = X.apply(data.V[p]) + vJ;
+      data.A_g[i] = X.apply(data.A_g[p]) + aJ + data.V[i].cross(vJ);
+    }
+    const RigidInertia<S>& I = model.inertia(i);
+    data.f[i] = I * data.A_g[i] + biasForce(I, data.V[i]);
+    if (fext) data.f[i] -= (*fext)[i];
+  }
+  // tip to base: project onto the joints, carry the rest to the parent (fλ += X^T fᵢ, Eq. 17)
+  for (Index i = model.bodies(); i-- > 0;) {
+    const Joint<S>& j = model.joint(i);
+    data.tau.segment(model.vIndex(i), j.nv) = j.Phi.leftCols(j.nv).transpose() * data.f[i].data;
+    const Index p = model.parent(i);
+    if (p >= 0) data.f[p] += data.X_up[i].applyTranspose(data.f[i]);
+  }
+  return data.tau;
+}
+
+/// Joint reaction (constraint) wrenches Φᶜᵢ^T fᵢ (paper section 3) from the last rnea call, into data.reaction.
+template <typename S>
+void jointReactions(const Model<S>& model, Data<S>& data) {
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    data.reaction[i].head(6 - j.nv) = j.PhiC.leftCols(6 - j.nv).transpose() * data.f[i].data;
+  }
+}
+
+/// Nonlinear effects C(q, q̇) q̇ + g(q) (= rnea with q̈ = 0), into data.tau.
+template <typename S, typename Q, typename V>
+const VectorX<S>& nonLinearEffects(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
+                                   const Eigen::MatrixBase<V>& v) {
+  return rnea(model, data, q, v, VectorX<S>::Zero(model.nv()));
+}
+
+/// Gravity vector g(q) (= rnea with q̇ = q̈ = 0), into data.tau.
+template <typename S, typename Q>
+const VectorX<S>& gravityVector(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  return rnea(model, data, q, VectorX<S>::Zero(model.nv()), VectorX<S>::Zero(model.nv()));
+}
+
+}  // namespace unidyn
