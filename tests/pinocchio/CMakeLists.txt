@@ -1,5 +1,9 @@
-# Cross-checks against Pinocchio, used header-only (its algorithms compile with our flags, no parser needed:
-# the test builds its Pinocchio models programmatically). Skipped, visibly, when Pinocchio is not found.
+# Cross-checks against Pinocchio. Skipped, visibly, when Pinocchio (or what a check needs) is not found.
+#
+# pinocchio_kinematics: Pinocchio used header-only (its algorithms compile with our flags, no parser needed: the
+#   test builds its Pinocchio models programmatically).
+# pinocchio_urdf: unidyn's URDF import against Pinocchio's compiled parser on example-robot-data's robots, in two
+#   processes (see below).
 #
 # UNIDYN_PINOCCHIO_PREFIX (top-level cache variable) points to an install prefix, e.g. the pin wheel's
 # .../site-packages/cmeel.prefix. It is appended to CMAKE_PREFIX_PATH in this directory only. The prefix also
@@ -9,6 +13,18 @@
 
 set(_unidyn_pin_skip_msg
     "SKIPPED: Pinocchio not found (set UNIDYN_PINOCCHIO_PREFIX to the pin wheel's cmeel.prefix)")
+
+# unidyn_pinocchio_skipped(NAME MESSAGE): a ctest entry that prints MESSAGE and is reported as skipped.
+function(unidyn_pinocchio_skipped name msg)
+  message(STATUS "unidyn: ${name}: ${msg}")
+  if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.29)
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_skipped.cmake "message(\"${msg}\")\ncmake_language(EXIT 77)\n")
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_BINARY_DIR}/${name}_skipped.cmake)
+  else()
+    add_test(NAME ${name} COMMAND sh -c "echo \"${msg}\"; exit 77")
+  endif()
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endfunction()
 
 if(UNIDYN_PINOCCHIO_PREFIX)
   list(APPEND CMAKE_PREFIX_PATH "${UNIDYN_PINOCCHIO_PREFIX}")
@@ -44,13 +60,76 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   set_tests_properties(pinocchio_kinematics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
 else()
-  message(STATUS "unidyn: ${_unidyn_pin_skip_msg}")
-  if(CMAKE_VERSION VERSION_GREATER_EQUAL 3.29)
-    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pinocchio_skipped.cmake
-         "message(\"${_unidyn_pin_skip_msg}\")\ncmake_language(EXIT 77)\n")
-    add_test(NAME pinocchio_kinematics COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_BINARY_DIR}/pinocchio_skipped.cmake)
-  else()
-    add_test(NAME pinocchio_kinematics COMMAND sh -c "echo \"${_unidyn_pin_skip_msg}\"; exit 77")
+  unidyn_pinocchio_skipped(pinocchio_kinematics "${_unidyn_pin_skip_msg}")
+endif()
+
+# ---- URDF import: unidyn's loader against Pinocchio's parser, in two processes ------------------------------
+# Pinocchio's URDF parser is compiled (libpinocchio_parsers.so) against the wheel's own urdfdom
+# (liburdfdom_model.so.6 and a console_bridge whose soname, libconsole_bridge.so.1.0, is also Debian's);
+# unidyn::urdf links Debian's urdfdom (liburdfdom_model.so.3.0). Both in one process would interpose each other's
+# symbols. So:
+#   pinocchio_urdf_reference  links Pinocchio (and nlohmann_json) only, reads a JSON request (URDF, base, states in
+#                             Pinocchio's conventions) and writes Pinocchio's answers as JSON. Compiled with the
+#                             default flags, as the wheel's libraries (16-byte Eigen alignment), without sanitizers.
+#   test_pinocchio_urdf       links unidyn::urdf (Debian's urdfdom) and never Pinocchio; runs the reference tool via
+#                             std::system and compares. Its own environment does not get the wheel's library
+#                             directories (they would give Debian's urdfdom the wheel's console_bridge): only the
+#                             command it runs does, from UNIDYN_PIN_LIBRARY_PATH. Both processes report the shared
+#                             objects they loaded and the test checks that each side has only its own urdfdom.
+set(_unidyn_pin_urdf_missing "")
+if(NOT (pinocchio_FOUND AND TARGET pinocchio::pinocchio_parsers))
+  set(_unidyn_pin_urdf_missing "${_unidyn_pin_skip_msg}")
+elseif(NOT TARGET unidyn::urdf)
+  set(_unidyn_pin_urdf_missing "SKIPPED: urdfdom not found (unidyn::urdf disabled)")
+else()
+  find_package(nlohmann_json 3 CONFIG QUIET)
+  get_filename_component(_unidyn_pin_prefix "${pinocchio_DIR}/../../.." ABSOLUTE)
+  set(_unidyn_pin_robots "${_unidyn_pin_prefix}/share/example-robot-data/robots")
+  if(NOT TARGET nlohmann_json::nlohmann_json)
+    set(_unidyn_pin_urdf_missing "SKIPPED: nlohmann_json not found (Debian: nlohmann-json3-dev)")
+  elseif(NOT EXISTS "${_unidyn_pin_robots}")
+    set(_unidyn_pin_urdf_missing
+        "SKIPPED: example-robot-data not found in ${_unidyn_pin_prefix} (pip install example-robot-data)")
   endif()
-  set_tests_properties(pinocchio_kinematics PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+if(_unidyn_pin_urdf_missing)
+  unidyn_pinocchio_skipped(pinocchio_urdf "${_unidyn_pin_urdf_missing}")
+else()
+  # pinocchio::pinocchio_parsers links urdfdom::urdf_parser, a target of the wheel's urdfdom config. The top level
+  # found Debian's urdfdom first, and its config (included once, and kept by the guard above) has no such target:
+  # stand in for it with the wheel's own libraries, which libpinocchio_parsers.so needs (DT_NEEDED) anyway.
+  # Directory-scoped, so nothing outside this directory sees it; unidyn::urdf keeps Debian's urdfdom.
+  if(NOT TARGET urdfdom::urdf_parser)
+    add_library(urdfdom::urdf_parser INTERFACE IMPORTED)
+    set(_unidyn_pin_urdfdom_libs "")
+    foreach(_lib urdfdom_model urdfdom_sensor urdfdom_world)
+      if(EXISTS "${_unidyn_pin_prefix}/lib/lib${_lib}.so")
+        list(APPEND _unidyn_pin_urdfdom_libs "${_unidyn_pin_prefix}/lib/lib${_lib}.so")
+      endif()
+    endforeach()
+    set_target_properties(urdfdom::urdf_parser PROPERTIES INTERFACE_LINK_LIBRARIES "${_unidyn_pin_urdfdom_libs}")
+    if(EXISTS "${_unidyn_pin_prefix}/include/urdfdom")
+      set_target_properties(urdfdom::urdf_parser PROPERTIES
+                            INTERFACE_INCLUDE_DIRECTORIES "${_unidyn_pin_prefix}/include/urdfdom")
+    endif()
+  endif()
+
+  add_executable(pinocchio_urdf_reference pinocchio_urdf_reference.cpp)
+  target_link_libraries(pinocchio_urdf_reference PRIVATE pinocchio::pinocchio_parsers nlohmann_json::nlohmann_json)
+  # unidyn_dev_flags' warnings, not its sanitizers: this is the oracle, built like the wheel it links
+  target_compile_options(pinocchio_urdf_reference PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${UNIDYN_WERROR}>:-Werror>)
+
+  add_executable(test_pinocchio_urdf test_pinocchio_urdf.cpp)
+  target_link_libraries(test_pinocchio_urdf PRIVATE unidyn::urdf nlohmann_json::nlohmann_json unidyn_catch_main
+                                                    unidyn_dev_flags)
+  target_include_directories(test_pinocchio_urdf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_compile_definitions(test_pinocchio_urdf PRIVATE
+    UNIDYN_PIN_REFERENCE="$<TARGET_FILE:pinocchio_urdf_reference>"
+    UNIDYN_PIN_PREFIX="${_unidyn_pin_prefix}"
+    UNIDYN_PIN_LIBRARY_PATH="${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64"
+    UNIDYN_PIN_ROBOTS="${_unidyn_pin_robots}"
+    UNIDYN_PIN_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_dependencies(test_pinocchio_urdf pinocchio_urdf_reference)
+  add_test(NAME pinocchio_urdf COMMAND test_pinocchio_urdf)
 endif()

@@ -18,8 +18,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
     const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
     const Index p = model.parent(i);
-    data.X_world[i] = p < 0 ? X : X * data.X_world[p];
-    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     if (p < 0) {
       data.V[i] = vJ;
       data.c[i] = Motion<S>::Zero();
@@ -57,8 +56,8 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       data.U[i].leftCols(d) = Ia * Phi;
       const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D = Phi.transpose() * data.U[i].leftCols(d);
       data.Dinv[i].topLeftCorner(d, d) = D.llt().solve(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Identity(d, d));
-      data.u[i].head(d) = tau.segment(model.vIndex(i), d);
-      data.u[i].head(d).noalias() -= Phi.transpose() * data.pA[i].data;
+      jointProject(j, data.pA[i].data, data.u[i].head(d));
+      data.u[i].head(d) = tau.segment(model.vIndex(i), d) - data.u[i].head(d);
       if (p < 0) continue;
       const auto U = data.U[i].leftCols(d);
       const auto Dinv = data.Dinv[i].topLeftCorner(d, d);
@@ -86,7 +85,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     } else if (d > 0) {
       data.qdd.segment(iv, d).noalias() =
           data.Dinv[i].topLeftCorner(d, d) * (data.u[i].head(d) - data.U[i].leftCols(d).transpose() * a.data);
-      data.A_g[i] = Motion<S>(Vector6<S>(a.data + j.Phi.leftCols(d) * data.qdd.segment(iv, d)));
+      data.A_g[i] = a + jointMotion(j, data.qdd.segment(iv, d));
     } else {
       data.A_g[i] = a;
     }

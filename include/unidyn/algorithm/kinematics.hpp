@@ -24,7 +24,7 @@ void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   forwardKinematics(model, data, q);
   for (Index i = 0; i < model.bodies(); ++i) {
     const Joint<S>& j = model.joint(i);
-    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
+    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     if (i == 0) {
       data.V[0] = vJ;  // the world does not move
       data.a[0] = Motion<S>::Zero();
@@ -43,8 +43,8 @@ void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   forwardKinematics(model, data, q);
   for (Index i = 0; i < model.bodies(); ++i) {
     const Joint<S>& j = model.joint(i);
-    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
-    const Motion<S> aJ(Vector6<S>(j.Phi.leftCols(j.nv) * qdd.segment(model.vIndex(i), j.nv)));
+    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
+    const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));
     if (i == 0) {
       data.V[0] = vJ;
       data.a[0] = Motion<S>::Zero();

@@ -25,7 +25,7 @@ Motion<S> gravityAcceleration(const Model<S>& model) {
 }  // namespace detail
 
 /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) − Σ Jᵢ^T fext,ᵢ. q: nq; v, qdd: nv; fext: null or model.bodies() wrenches.
-/// Result in data.tau; also data.f (joint interaction wrenches) and data.A_g.
+/// Result in data.tau; also data.f (joint interaction wrenches), data.X_up, data.V and data.A_g (not X_world).
 template <typename S, typename Q, typename V, typename Qdd>
 const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
                        const Eigen::MatrixBase<Qdd>& qdd, const std::vector<Force<S>>* fext = nullptr) {
@@ -36,9 +36,8 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
     const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
     const Index p = model.parent(i);
-    data.X_world[i] = p < 0 ? X : X * data.X_world[p];
-    const Motion<S> vJ(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)));
-    const Motion<S> aJ(Vector6<S>(j.Phi.leftCols(j.nv) * qdd.segment(model.vIndex(i), j.nv)));
+    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
+    const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));
     if (p < 0) {
       data.V[i] = vJ;
       data.A_g[i] = X.apply(a_world) + aJ;
@@ -53,7 +52,7 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   // tip to base: project onto the joints, carry the rest to the parent (fλ += X^T fᵢ, Eq. 17)
   for (Index i = model.bodies(); i-- > 0;) {
     const Joint<S>& j = model.joint(i);
-    data.tau.segment(model.vIndex(i), j.nv) = j.Phi.leftCols(j.nv).transpose() * data.f[i].data;
+    jointProject(j, data.f[i].data, data.tau.segment(model.vIndex(i), j.nv));
     const Index p = model.parent(i);
     if (p >= 0) data.f[p] += data.X_up[i].applyTranspose(data.f[i]);
   }

@@ -100,6 +100,39 @@ struct Joint {
   }
 };
 
+/// Φ x: the motion produced by the joint's velocities or accelerations x (nv values). Fixed-size paths for the
+/// common joints; the general joint multiplies its free-mode matrix.
+template <typename S, typename Derived>
+Motion<S> jointMotion(const Joint<S>& j, const Eigen::MatrixBase<Derived>& x) {
+  switch (j.nv) {
+    case 0: return Motion<S>::Zero();
+    case 1: return Motion<S>(Vector6<S>(j.Phi.col(0) * x[0]));
+    case 6: return Motion<S>(Vector6<S>(x.template head<6>()));  // only the free joint has 6 DoF: Φ = 1
+    default:
+      if (j.type == JointType::Spherical) return Motion<S>(Vector3<S>(x[0], x[1], x[2]), Vector3<S>::Zero());
+      Vector6<S> m = Vector6<S>::Zero();
+      for (int k = 0; k < j.nv; ++k) m += j.Phi.col(k) * x[k];
+      return Motion<S>(m);
+  }
+}
+
+/// out = Φ^T f: a wrench projected onto the joint's free modes (nv values).
+template <typename S, typename Out>
+void jointProject(const Joint<S>& j, const Vector6<S>& f, const Eigen::MatrixBase<Out>& out_) {
+  auto& out = const_cast<Eigen::MatrixBase<Out>&>(out_);
+  switch (j.nv) {
+    case 0: return;
+    case 1: out[0] = j.Phi.col(0).dot(f); return;
+    case 6: out = f; return;
+    default:
+      if (j.type == JointType::Spherical) {
+        out = f.template head<3>();
+        return;
+      }
+      for (int k = 0; k < j.nv; ++k) out[k] = j.Phi.col(k).dot(f);
+  }
+}
+
 /// X_J(q): the joint's motion transform from its predecessor frame to the child frame (jcalc).
 /// qj: the joint's nq coordinates.
 template <typename S, typename Derived>

@@ -1,0 +1,47 @@
+# Tests of the `unidyn` command-line tool (src/): test_cli runs the built binary as a separate process.
+#
+#   cli                    exit statuses and streams of every error case; `info` on the URDFs in urdf/ (exact values)
+#   cli_robot_<name>       `info` on example-robot-data's robots (panda, baxter, talos, ur5), checked against the
+#                          URDF as urdfdom reads it; registered only when UNIDYN_PINOCCHIO_PREFIX holds them
+
+find_package(nlohmann_json 3 REQUIRED)  # imported targets are per directory: src/'s is not visible here
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE unidyn_catch_main unidyn_dev_flags nlohmann_json::nlohmann_json
+                                       urdfdom::urdfdom_model)
+target_compile_features(test_cli PRIVATE cxx_std_17)
+target_compile_definitions(test_cli PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>"
+                                            UNIDYN_CLI_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_dependencies(test_cli unidyn_cli)  # building the test builds the binary it runs
+add_test(NAME cli COMMAND test_cli)
+
+# example-robot-data, as shipped in the pin wheel's prefix
+set(_unidyn_cli_robots "${UNIDYN_PINOCCHIO_PREFIX}/share/example-robot-data/robots")
+set(_unidyn_cli_robot_files
+    panda panda_description/urdf/panda.urdf
+    baxter baxter_description/urdf/baxter.urdf
+    talos talos_data/robots/talos_reduced.urdf
+    ur5 ur_description/urdf/ur5_robot.urdf)
+set(_unidyn_cli_found "")
+set(_unidyn_cli_missing "")
+if(UNIDYN_PINOCCHIO_PREFIX)
+  while(_unidyn_cli_robot_files)
+    list(POP_FRONT _unidyn_cli_robot_files _name _file)
+    if(EXISTS "${_unidyn_cli_robots}/${_file}")
+      list(APPEND _unidyn_cli_found ${_name})
+      add_test(NAME cli_robot_${_name} COMMAND test_cli "[${_name}]")
+    else()
+      list(APPEND _unidyn_cli_missing ${_file})
+    endif()
+  endwhile()
+endif()
+if(_unidyn_cli_found)
+  target_compile_definitions(test_cli PRIVATE UNIDYN_CLI_ROBOTS_DIR="${_unidyn_cli_robots}")
+  list(JOIN _unidyn_cli_found ", " _list)
+  message(STATUS "unidyn: CLI tests on example-robot-data: ${_list}")
+endif()
+if(NOT UNIDYN_PINOCCHIO_PREFIX)
+  message(STATUS "unidyn: CLI tests on example-robot-data disabled (UNIDYN_PINOCCHIO_PREFIX is not set)")
+elseif(_unidyn_cli_missing)
+  list(JOIN _unidyn_cli_missing ", " _list)
+  message(STATUS "unidyn: CLI tests on example-robot-data: not found under ${_unidyn_cli_robots}: ${_list}")
+endif()

@@ -1,0 +1,604 @@
+// Cross-check of unidyn's URDF import against Pinocchio's URDF parser, on robot descriptions no one here wrote:
+// example-robot-data's Panda, Baxter, Talos (reduced) and UR5, each with a fixed and with a free-floating base, and
+// Kinova for continuous joints (the four have none).
+//
+// Two processes (see tests/pinocchio/CMakeLists.txt): this test links unidyn::urdf (Debian's urdfdom) and never
+// Pinocchio; Pinocchio's answers come from pinocchio_urdf_reference (the wheel's Pinocchio and urdfdom), through
+// JSON files in the build directory. Each side's loaded shared objects are checked: one urdfdom per process.
+//
+// Per robot and base mode: one request without samples (Pinocchio's joints and frames, to map the conventions),
+// then one with kSamples states (the first at the neutral configuration), and the comparison of
+//   - nq, nv, total mass (1e-12 relative), joint order (unidyn's depth-first order must be Pinocchio's) and
+//     widths, each joint's lumped inertia (mass, first moment, rotational inertia about the joint origin);
+//   - frames: every Pinocchio BODY frame has a unidyn frame of the same name and vice versa (one per URDF link),
+//     with the same parent joint and placement in it;
+//   - at each state: every link frame's placement, LOCAL and LOCAL_WORLD_ALIGNED Jacobians, LOCAL and
+//     world-aligned twists, LOCAL spatial and world-aligned classical accelerations, and the centre of mass,
+//     to 1e-12 relative (max |unidyn − Pinocchio| / max(1, max |Pinocchio|)).
+// Conversions (unidyn → Pinocchio), joints matched by NAME:
+//   q   continuous joints (Pinocchio nq = 2): θ → (cos θ, sin θ); planar (x, y, θ) → (x, y, cos θ, sin θ);
+//       free joints identical (p; quaternion x y z w); other joints identical
+//   v   free joints [ω; v] → [v; ω] (both body frame / LOCAL); other joints identical, at Pinocchio's idx_v
+//   spatial vectors and Jacobian rows [ω; v] ← [v; ω]; Jacobian columns through the same velocity mapping
+// Pinocchio's centerOfMass leaves out model.inertias[0] (links welded to the universe: a fixed base and what is
+// fixed to it); the reference tool adds it back ("all_bodies"), as unidyn counts every body.
+// The JSON numbers must cross unchanged: the reference echoes each state and the test compares bit for bit.
+// UNIDYN_VERBOSE=1 prints every quantity's error; UNIDYN_KEEP_JSON=1 keeps the request and reply files.
+
+#include <catch2/catch.hpp>
+
+#include <link.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "unidyn/algorithm/jacobian.hpp"
+#include "unidyn/algorithm/kinematics.hpp"
+#include "unidyn/io/urdf.hpp"
+#include "unidyn/model/configuration.hpp"
+#include "unidyn/model/data.hpp"
+
+namespace {
+
+using json = nlohmann::json;
+using unidyn::Index;
+using unidyn::JointType;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using UModel = unidyn::Model<double>;
+using UData = unidyn::Data<double>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+constexpr double kTol = 1e-12;
+constexpr int kSamples = 20;
+
+template <typename A, typename B>
+double relErr(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  const double scale = std::max(1.0, double(b.cwiseAbs().maxCoeff()));
+  return double((a - b).cwiseAbs().maxCoeff()) / scale;
+}
+
+bool verbose() { return std::getenv("UNIDYN_VERBOSE") != nullptr; }
+
+// ---- shared objects of a process -------------------------------------------------------------------------
+
+std::vector<std::string> loadedLibraries() {
+  std::vector<std::string> libs;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* out) {
+        if (info->dlpi_name && info->dlpi_name[0]) static_cast<std::vector<std::string>*>(out)->push_back(info->dlpi_name);
+        return 0;
+      },
+      &libs);
+  return libs;
+}
+
+std::string canonical(const std::string& p) {
+  std::error_code ec;
+  const std::filesystem::path c = std::filesystem::weakly_canonical(p, ec);
+  return ec ? p : c.string();
+}
+
+bool underPinocchioPrefix(const std::string& lib) {
+  const std::string prefix = canonical(UNIDYN_PIN_PREFIX) + "/";
+  return canonical(lib).compare(0, prefix.size(), prefix) == 0;
+}
+
+bool isUrdfdomOrConsoleBridge(const std::string& lib) {
+  const std::string file = std::filesystem::path(lib).filename().string();
+  return file.find("urdfdom") != std::string::npos || file.find("console_bridge") != std::string::npos;
+}
+
+// Every urdfdom / console_bridge object of `libs` must come from the wheel (pinocchio side) or not (unidyn side),
+// and urdfdom_model must be there.
+void checkOneUrdfdom(const std::vector<std::string>& libs, bool pinocchio_side, const std::string& who) {
+  bool has_model = false;
+  for (const std::string& lib : libs) {
+    if (!isUrdfdomOrConsoleBridge(lib)) continue;
+    if (lib.find("urdfdom_model") != std::string::npos) has_model = true;
+    INFO(who << " loaded " << lib << (pinocchio_side ? " (expected only the wheel's, under " : " (expected none under ")
+             << UNIDYN_PIN_PREFIX << ")");
+    CHECK(underPinocchioPrefix(lib) == pinocchio_side);
+  }
+  INFO(who << ": no liburdfdom_model among its " << libs.size() << " shared objects");
+  CHECK(has_model);
+}
+
+// ---- the reference process -------------------------------------------------------------------------------
+
+std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+json callReference(const json& request, const std::string& tag) {
+  const std::string stem = std::string(UNIDYN_PIN_WORK_DIR) + "/pinocchio_urdf_" + tag;
+  const std::string req_path = stem + "_request.json", reply_path = stem + "_reply.json";
+  {
+    std::ofstream out(req_path, std::ios::binary | std::ios::trunc);
+    REQUIRE(out);
+    out << request.dump() << "\n";
+    out.close();
+    REQUIRE(out);
+  }
+  std::remove(reply_path.c_str());
+  // Only the reference process gets the wheel's library directories (this one keeps Debian's urdfdom and
+  // console_bridge); its build RPATH would do as well, the variable covers an installed or stripped build.
+  const std::string cmd = "LD_LIBRARY_PATH=" + shellQuote(UNIDYN_PIN_LIBRARY_PATH) + "${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} " +
+                          shellQuote(UNIDYN_PIN_REFERENCE) + " " + shellQuote(req_path) + " " + shellQuote(reply_path);
+  const int rc = std::system(cmd.c_str());
+  INFO("command: " << cmd);
+  REQUIRE(rc == 0);
+  std::ifstream in(reply_path, std::ios::binary);
+  REQUIRE(in);
+  json reply = json::parse(in);
+  if (!std::getenv("UNIDYN_KEEP_JSON")) {
+    std::remove(req_path.c_str());
+    std::remove(reply_path.c_str());
+  }
+  return reply;
+}
+
+// ---- JSON → Eigen ----------------------------------------------------------------------------------------
+
+VectorXd toVector(const json& a) {
+  VectorXd x(static_cast<Index>(a.size()));
+  for (size_t i = 0; i < a.size(); ++i) x[static_cast<Index>(i)] = a[i].get<double>();
+  return x;
+}
+
+MatrixXd toMatrix(const json& rows) {
+  const Index r = static_cast<Index>(rows.size()), c = r ? static_cast<Index>(rows[0].size()) : 0;
+  MatrixXd m(r, c);
+  for (Index i = 0; i < r; ++i) {
+    REQUIRE(static_cast<Index>(rows[static_cast<size_t>(i)].size()) == c);
+    m.row(i) = toVector(rows[static_cast<size_t>(i)]).transpose();
+  }
+  return m;
+}
+
+json toJson(const VectorXd& x) {
+  json a = json::array();
+  for (Index i = 0; i < x.size(); ++i) a.push_back(x[i]);
+  return a;
+}
+
+// Pinocchio motion {"linear", "angular"} as a unidyn 6-vector [ω; v].
+Vector6d toU(const json& m) {
+  Vector6d x;
+  x << toVector(m.at("angular")), toVector(m.at("linear"));
+  return x;
+}
+
+// ---- the mapping between the two models ------------------------------------------------------------------
+
+struct PinJoint {
+  int id, idx_q, idx_v, nq, nv;
+  std::string name, type;
+  json inertia;
+};
+
+struct PinFrame {
+  int id, parent_joint;
+  std::string name;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d p;
+};
+
+struct Mapping {
+  std::vector<PinJoint> pin_joints;  // by Pinocchio joint id (0 = universe)
+  std::vector<int> joint_of_body;    // Pinocchio joint moving unidyn body i (0: welded to the universe)
+  std::vector<Index> v_to_pin;       // unidyn velocity index → Pinocchio velocity index
+  Index pin_nq = 0, pin_nv = 0;
+};
+
+bool isContinuous(const PinJoint& pj) {
+  return pj.type.find("RUB") != std::string::npos || pj.type.find("RevoluteUnbounded") != std::string::npos;
+}
+
+// Joints by name; checks order and widths. Returns the mapping used by every later conversion.
+Mapping mapJoints(const UModel& um, const json& pin_model, const std::string& name) {
+  Mapping m;
+  m.pin_nq = pin_model.at("nq").get<Index>();
+  m.pin_nv = pin_model.at("nv").get<Index>();
+  std::map<std::string, int> by_name;
+  for (const json& j : pin_model.at("joints")) {
+    PinJoint pj{j.at("id").get<int>(), j.at("idx_q").get<int>(), j.at("idx_v").get<int>(), j.at("nq").get<int>(),
+                j.at("nv").get<int>(), j.at("name").get<std::string>(), j.at("type").get<std::string>(), j.at("inertia")};
+    REQUIRE(pj.id == static_cast<int>(m.pin_joints.size()));
+    by_name[pj.name] = pj.id;
+    m.pin_joints.push_back(pj);
+  }
+  REQUIRE(m.pin_joints.size() >= 1);
+  REQUIRE(m.pin_joints[0].name == "universe");
+
+  // every unidyn joint with DoFs has a Pinocchio joint of its name, of the same width
+  std::vector<std::string> u_order, p_order;
+  m.joint_of_body.assign(static_cast<size_t>(um.bodies()), 0);
+  Index continuous = 0, planar = 0;
+  for (Index i = 0; i < um.bodies(); ++i) {
+    const unidyn::Joint<double>& j = um.joint(i);
+    if (j.nv == 0) {
+      INFO(name << ": body '" << um.bodyName(i) << "' has a fixed joint: only a fixed base can (URDF fixed joints are merged)");
+      REQUIRE(i == 0);
+      continue;
+    }
+    u_order.push_back(um.jointName(i));
+    const auto it = by_name.find(um.jointName(i));
+    INFO(name << ": unidyn joint '" << um.jointName(i) << "' has no Pinocchio joint of that name");
+    REQUIRE(it != by_name.end());
+    const PinJoint& pj = m.pin_joints[static_cast<size_t>(it->second)];
+    m.joint_of_body[static_cast<size_t>(i)] = pj.id;
+    INFO(name << ": joint '" << pj.name << "': unidyn " << unidyn::toString(j.type) << " nq " << j.nq << " nv " << j.nv
+              << ", Pinocchio " << pj.type << " nq " << pj.nq << " nv " << pj.nv);
+    CHECK(pj.nv == j.nv);
+    const bool cont = j.type == JointType::Revolute && j.nq == 1 && pj.nq == 2 && isContinuous(pj);
+    const bool plan = j.type == JointType::Planar && j.nq == 3 && pj.nq == 4;
+    CHECK((pj.nq == j.nq || cont || plan));
+    continuous += cont;
+    planar += plan;
+    if (j.type == JointType::Free) CHECK(pj.type == "JointModelFreeFlyer");
+  }
+  for (size_t k = 1; k < m.pin_joints.size(); ++k) p_order.push_back(m.pin_joints[k].name);
+
+  // the joint order: unidyn's depth-first order must be Pinocchio's
+  {
+    size_t first = 0;
+    while (first < std::min(u_order.size(), p_order.size()) && u_order[first] == p_order[first]) ++first;
+    std::ostringstream os;
+    os << name << ": joint order differs at position " << first << " (unidyn '"
+       << (first < u_order.size() ? u_order[first] : "<end>") << "', Pinocchio '"
+       << (first < p_order.size() ? p_order[first] : "<end>") << "'); unidyn:";
+    for (const auto& s : u_order) os << " " << s;
+    os << "; Pinocchio:";
+    for (const auto& s : p_order) os << " " << s;
+    INFO(os.str());
+    CHECK(u_order == p_order);
+  }
+  CHECK(m.pin_nv == um.nv());
+  CHECK(m.pin_nq == um.nq() + continuous + planar);
+
+  // velocity indices: with the same order they are the same, up to the free joints' halves
+  m.v_to_pin.assign(static_cast<size_t>(um.nv()), -1);
+  for (Index i = 0; i < um.bodies(); ++i) {
+    const unidyn::Joint<double>& j = um.joint(i);
+    if (j.nv == 0) continue;
+    const PinJoint& pj = m.pin_joints[static_cast<size_t>(m.joint_of_body[static_cast<size_t>(i)])];
+    if (u_order == p_order) {
+      INFO(name << ": joint '" << pj.name << "': Pinocchio idx_v " << pj.idx_v << ", unidyn " << um.vIndex(i));
+      CHECK(pj.idx_v == um.vIndex(i));
+    }
+    for (int k = 0; k < j.nv; ++k)
+      m.v_to_pin[static_cast<size_t>(um.vIndex(i) + k)] = j.type == JointType::Free ? pj.idx_v + (k + 3) % 6 : pj.idx_v + k;
+  }
+  std::vector<Index> sorted = m.v_to_pin;
+  std::sort(sorted.begin(), sorted.end());
+  for (Index k = 0; k < um.nv(); ++k) REQUIRE(sorted[static_cast<size_t>(k)] == k);  // a permutation
+  return m;
+}
+
+VectorXd toPinQ(const UModel& um, const Mapping& m, const VectorXd& q) {
+  VectorXd qp = VectorXd::Zero(m.pin_nq);
+  for (Index i = 0; i < um.bodies(); ++i) {
+    const unidyn::Joint<double>& j = um.joint(i);
+    if (j.nq == 0) continue;
+    const PinJoint& pj = m.pin_joints[static_cast<size_t>(m.joint_of_body[static_cast<size_t>(i)])];
+    const Index iq = um.qIndex(i);
+    if (j.type == JointType::Planar && pj.nq == 4) {
+      qp.segment<4>(pj.idx_q) << q[iq], q[iq + 1], std::cos(q[iq + 2]), std::sin(q[iq + 2]);
+    } else if (j.nq == 1 && pj.nq == 2) {
+      qp.segment<2>(pj.idx_q) << std::cos(q[iq]), std::sin(q[iq]);
+    } else {
+      REQUIRE(pj.nq == j.nq);
+      qp.segment(pj.idx_q, j.nq) = q.segment(iq, j.nq);  // quaternions x y z w in both
+    }
+  }
+  return qp;
+}
+
+VectorXd toPinV(const Mapping& m, const VectorXd& v) {
+  VectorXd vp(v.size());
+  for (Index k = 0; k < v.size(); ++k) vp[m.v_to_pin[static_cast<size_t>(k)]] = v[k];
+  return vp;
+}
+
+// A Pinocchio 6 × nv Jacobian ([v; ω] rows, Pinocchio columns) in unidyn's layout.
+MatrixXd toUJacobian(const Mapping& m, const MatrixXd& Jp) {
+  REQUIRE(Jp.rows() == 6);
+  REQUIRE(Jp.cols() == static_cast<Index>(m.v_to_pin.size()));
+  MatrixXd J(6, Jp.cols());
+  for (Index k = 0; k < J.cols(); ++k) {
+    J.col(k).head<3>() = Jp.col(m.v_to_pin[static_cast<size_t>(k)]).tail<3>();
+    J.col(k).tail<3>() = Jp.col(m.v_to_pin[static_cast<size_t>(k)]).head<3>();
+  }
+  return J;
+}
+
+// ---- error bookkeeping -------------------------------------------------------------------------------------
+
+struct Worst {
+  double err = 0.0;
+  std::string where;
+  bool set = false;
+};
+
+class Errors {
+ public:
+  template <typename A, typename B>
+  void add(const std::string& what, const Eigen::MatrixBase<A>& ours, const Eigen::MatrixBase<B>& ref,
+           const std::string& where) {
+    addValue(what, relErr(ours, ref), where);
+  }
+  void addValue(const std::string& what, double e, const std::string& where) {
+    Worst& w = worst_[what];
+    if (w.set && std::isnan(w.err)) return;  // a NaN stays the worst
+    if (!w.set || !(e <= w.err)) {
+      w.err = e;
+      w.where = where;
+      w.set = true;
+    }
+  }
+  void check(const std::string& model_name) const {
+    std::string worst_what;
+    double worst = -1.0;
+    for (const auto& [what, w] : worst_) {
+      std::cout << "    " << what << ": " << w.err << (verbose() ? " (" + w.where + ")" : std::string()) << "\n";
+      if (!(w.err <= worst)) {
+        worst = w.err;
+        worst_what = what;
+      }
+      INFO(model_name << ", " << what << ": max rel. error " << w.err << " at " << w.where);
+      CHECK(w.err <= kTol);
+    }
+    std::cout << "  " << model_name << ": " << worst_.size() << " quantities, max rel. error " << worst << " ("
+              << worst_what << ")\n";
+    std::cout.flush();
+  }
+
+ private:
+  std::map<std::string, Worst> worst_;
+};
+
+// unidyn RigidInertia (m, h = m c, I about the origin) from Pinocchio's (mass, lever c, inertia about the COM)
+void addInertia(Errors& err, const unidyn::RigidInertia<double>& I, const json& pin, const std::string& where) {
+  const double m = pin.at("mass").get<double>();
+  const Eigen::Vector3d c = toVector(pin.at("lever"));
+  const Eigen::Matrix3d Ic = toMatrix(pin.at("inertia"));
+  const Eigen::Matrix3d Io = Ic + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  err.add("joint inertia: mass", Eigen::Matrix<double, 1, 1>(I.mass), Eigen::Matrix<double, 1, 1>(m), where);
+  err.add("joint inertia: first moment m c", I.h, Eigen::Vector3d(m * c), where);
+  err.add("joint inertia: rotational, about the joint origin", I.I, Io, where);
+}
+
+// ---- the comparison ----------------------------------------------------------------------------------------
+
+struct Robot {
+  const char* name;
+  const char* path;  // under example-robot-data's robots/
+};
+
+void compareRobot(const Robot& robot, unidyn::BaseMode mode, unsigned seed) {
+  const std::string path = std::string(UNIDYN_PIN_ROBOTS) + "/" + robot.path;
+  const std::string base = mode == unidyn::BaseMode::Fixed ? "fixed" : "free-floating";
+  const std::string name = std::string(robot.name) + ", " + base + " base";
+  const std::string tag = std::string(robot.name) + "_" + base;
+  INFO(name << ": " << path);
+  REQUIRE(std::filesystem::exists(path));
+
+  // unidyn
+  unidyn::urdf::LoadOptions opt;
+  opt.base = mode;
+  std::vector<std::string> warnings;
+  opt.warning = [&](const std::string& w) { warnings.push_back(w); };
+  unidyn::urdf::LoadReport report;
+  const UModel um = unidyn::urdf::loadModel(path, opt, &report);
+  UData ud(um);
+
+  // Pinocchio's model: joints and frames, for the conventions
+  const json reply0 = callReference({{"urdf", path}, {"base", base}, {"samples", json::array()}}, tag + "_model");
+  const json& pm = reply0.at("model");
+  const Mapping map = mapJoints(um, pm, name);
+  std::cout << name << ": unidyn " << um.bodies() << " bodies, " << um.frames() << " frames, nq " << um.nq() << ", nv "
+            << um.nv() << ", " << report.merged_links.size() << " merged links, " << report.mimics.size()
+            << " mimic joints (independent); Pinocchio " << reply0.at("pinocchio_version").get<std::string>() << ": "
+            << pm.at("njoints").get<int>() - 1 << " joints, nq " << map.pin_nq << ", nv " << map.pin_nv << "\n";
+  checkOneUrdfdom(reply0.at("loaded_libraries").get<std::vector<std::string>>(), true, "pinocchio_urdf_reference");
+
+  Errors err;
+
+  // total mass, each joint's lumped inertia
+  {
+    const double mp = pm.at("total_mass").get<double>();
+    INFO(name << ": total mass unidyn " << um.totalMass() << ", Pinocchio " << mp);
+    CHECK(std::abs(um.totalMass() - mp) <= kTol * mp);
+    err.addValue("total mass (relative)", std::abs(um.totalMass() - mp) / mp, name);
+    std::vector<bool> matched(map.pin_joints.size(), false);
+    for (Index i = 0; i < um.bodies(); ++i) {
+      const int pj = map.joint_of_body[static_cast<size_t>(i)];
+      matched[static_cast<size_t>(pj)] = true;
+      addInertia(err, um.inertia(i), map.pin_joints[static_cast<size_t>(pj)].inertia,
+                 name + ", body " + um.bodyName(i) + " / Pinocchio joint " + map.pin_joints[static_cast<size_t>(pj)].name);
+    }
+    for (size_t j = 0; j < matched.size(); ++j) {
+      if (matched[j]) continue;  // only the universe of a free-floating model: nothing welded to it
+      INFO(name << ": Pinocchio joint '" << map.pin_joints[j].name << "' carries no unidyn body but has mass");
+      CHECK(map.pin_joints[j].inertia.at("mass").get<double>() == 0.0);
+    }
+  }
+
+  // frames: Pinocchio's BODY frames and unidyn's, by name, one per URDF link
+  std::map<std::string, PinFrame> pin_frames;
+  for (const json& f : pm.at("frames")) {
+    if (f.at("type").get<std::string>() != "BODY") continue;
+    const json& X = f.at("placement");
+    PinFrame pf{f.at("id").get<int>(), f.at("parent_joint").get<int>(), f.at("name").get<std::string>(),
+                toMatrix(X.at("rotation")), toVector(X.at("translation"))};
+    INFO(name << ": two Pinocchio BODY frames named '" << pf.name << "'");
+    CHECK(pin_frames.count(pf.name) == 0);
+    pin_frames[pf.name] = pf;
+  }
+  std::set<std::string> u_names;
+  for (Index f = 0; f < um.frames(); ++f) {
+    const unidyn::Frame<double>& fr = um.frame(f);
+    INFO(name << ": two unidyn frames named '" << fr.name << "'");
+    CHECK(u_names.insert(fr.name).second);
+    const auto it = pin_frames.find(fr.name);
+    INFO(name << ": unidyn frame '" << fr.name << "' has no Pinocchio BODY frame of that name");
+    CHECK(it != pin_frames.end());
+    if (it == pin_frames.end()) continue;
+    const int expected_joint = map.joint_of_body[static_cast<size_t>(fr.body)];
+    INFO(name << ": frame '" << fr.name << "': Pinocchio parent joint "
+              << map.pin_joints[static_cast<size_t>(it->second.parent_joint)].name << ", unidyn body '"
+              << um.bodyName(fr.body) << "' is moved by " << map.pin_joints[static_cast<size_t>(expected_joint)].name);
+    CHECK(it->second.parent_joint == expected_joint);
+    err.add("frame placement in its joint: rotation", fr.placement.rotationMatrix(), it->second.R, name + ", frame " + fr.name);
+    err.add("frame placement in its joint: translation", fr.placement.r, it->second.p, name + ", frame " + fr.name);
+  }
+  for (const auto& [pname, pf] : pin_frames) {
+    INFO(name << ": Pinocchio BODY frame '" << pname << "' has no unidyn frame of that name");
+    CHECK(u_names.count(pname) == 1);
+  }
+  CHECK(um.frames() == static_cast<Index>(pin_frames.size()));
+  {
+    const ::urdf::ModelInterfaceSharedPtr urdf = ::urdf::parseURDFFile(path);  // Debian's urdfdom, as unidyn's loader
+    REQUIRE(urdf);
+    INFO(name << ": the URDF has " << urdf->links_.size() << " links, unidyn " << um.frames() << " frames");
+    CHECK(um.frames() == static_cast<Index>(urdf->links_.size()));
+  }
+
+  // the neutral configuration, converted, is Pinocchio's
+  err.add("neutral configuration", toPinQ(um, map, unidyn::neutral(um)), toVector(pm.at("neutral")), name);
+
+  // the states: unidyn's random configurations (sample 0: neutral), random v and q̈
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<VectorXd> qs, vs, as;
+  json samples = json::array();
+  for (int s = 0; s < kSamples; ++s) {
+    VectorXd q = s == 0 ? unidyn::neutral(um) : unidyn::randomConfiguration(um, rng);
+    VectorXd v(um.nv()), a(um.nv());
+    for (Index k = 0; k < um.nv(); ++k) v[k] = U(rng);
+    for (Index k = 0; k < um.nv(); ++k) a[k] = U(rng);
+    samples.push_back({{"q", toJson(toPinQ(um, map, q))}, {"v", toJson(toPinV(map, v))}, {"a", toJson(toPinV(map, a))}});
+    qs.push_back(q);
+    vs.push_back(v);
+    as.push_back(a);
+  }
+  const json request = {{"urdf", path},
+                        {"base", base},
+                        {"quantities", json::array({"placements", "jacobians", "velocities", "accelerations", "com"})},
+                        {"frame_types", json::array({"BODY"})},
+                        {"samples", samples}};
+  const json reply = callReference(request, tag);
+  REQUIRE(reply.at("model").at("nq") == pm.at("nq"));
+  REQUIRE(reply.at("model").at("nv") == pm.at("nv"));
+  REQUIRE(reply.at("samples").size() == static_cast<size_t>(kSamples));
+
+  std::map<std::string, Index> u_frame;
+  for (Index f = 0; f < um.frames(); ++f) u_frame[um.frame(f).name] = f;
+  MatrixXd Ju(6, um.nv());
+  using RF = unidyn::ReferenceFrame;
+  size_t inexact = 0, numbers = 0;
+  for (int s = 0; s < kSamples; ++s) {
+    const json& rs = reply.at("samples")[static_cast<size_t>(s)];
+    const std::string at = name + ", sample " + std::to_string(s) + (s == 0 ? " (neutral q)" : "");
+    // the numbers crossed the JSON boundary unchanged, both ways
+    for (const char* key : {"q", "v", "a"}) {
+      const json& sent = samples[static_cast<size_t>(s)].at(key);
+      const json& echo = rs.at(key);
+      REQUIRE(sent.size() == echo.size());
+      for (size_t k = 0; k < sent.size(); ++k, ++numbers)
+        if (sent[k].get<double>() != echo[k].get<double>()) ++inexact;  // bit for bit (no NaN here)
+    }
+
+    const VectorXd &q = qs[static_cast<size_t>(s)], &v = vs[static_cast<size_t>(s)], &a = as[static_cast<size_t>(s)];
+    unidyn::forwardKinematics(um, ud, q, v, a);
+    unidyn::updateFramePlacements(um, ud);
+    const std::string tag_q = s == 0 ? " (neutral q)" : "";
+
+    size_t seen = 0;
+    for (const json& pf : rs.at("frames")) {
+      const std::string fname = pf.at("name").get<std::string>();
+      const auto it = u_frame.find(fname);
+      if (it == u_frame.end()) continue;  // reported above
+      ++seen;
+      const Index f = it->second;
+      const std::string where = at + ", frame " + fname;
+      // placement
+      const unidyn::Transform<double>& X = ud.X_world_frame[static_cast<size_t>(f)];
+      err.add("placement rotation" + tag_q, X.rotationMatrix(), toMatrix(pf.at("oMf").at("rotation")), where);
+      err.add("placement position" + tag_q, X.r, toVector(pf.at("oMf").at("translation")), where);
+      // Jacobians
+      unidyn::frameJacobian(um, ud, f, RF::Local, Ju);
+      err.add("Jacobian LOCAL", Ju, toUJacobian(map, toMatrix(pf.at("J_local"))), where);
+      unidyn::frameJacobian(um, ud, f, RF::WorldAligned, Ju);
+      err.add("Jacobian LOCAL_WORLD_ALIGNED", Ju, toUJacobian(map, toMatrix(pf.at("J_local_world_aligned"))), where);
+      // twists and accelerations
+      err.add("velocity LOCAL", unidyn::frameVelocity(um, ud, f, RF::Local).data, toU(pf.at("v_local")), where);
+      err.add("velocity LOCAL_WORLD_ALIGNED", unidyn::frameVelocity(um, ud, f, RF::WorldAligned).data,
+              toU(pf.at("v_local_world_aligned")), where);
+      err.add("spatial acceleration LOCAL", unidyn::frameAcceleration(um, ud, f, RF::Local).data, toU(pf.at("a_local")),
+              where);
+      err.add("classical acceleration LOCAL_WORLD_ALIGNED", unidyn::frameAcceleration(um, ud, f, RF::WorldAligned).data,
+              toU(pf.at("a_classical_local_world_aligned")), where);
+    }
+    INFO(at << ": the reply covers " << seen << " of unidyn's " << um.frames() << " frames");
+    CHECK(seen == static_cast<size_t>(um.frames()));
+
+    // centre of mass (every body, the universe-welded ones included)
+    const Eigen::Vector3d c = unidyn::centerOfMass(um, ud);
+    err.add("centre of mass", c, toVector(rs.at("com").at("all_bodies")), at);
+  }
+  INFO(name << ": " << inexact << " of " << numbers << " numbers changed crossing JSON");
+  CHECK(inexact == 0);
+  err.check(name);
+}
+
+const Robot kRobots[] = {
+    {"Panda", "panda_description/urdf/panda.urdf"},
+    {"Baxter", "baxter_description/urdf/baxter.urdf"},
+    {"Talos", "talos_data/robots/talos_reduced.urdf"},
+    {"UR5", "ur_description/urdf/ur5_robot.urdf"},
+    // beyond the four, which have no continuous joints (Pinocchio's (cos θ, sin θ) coordinates). TIAGo and PR2
+    // would be others, but unidyn rejects one inertia of each that Pinocchio accepts (not positive semi-definite:
+    // tiago's base_antenna_left_link; triangle inequality: pr2's sensor_mount_link).
+    {"Kinova", "kinova_description/robots/kinova.urdf"},
+};
+
+void compareBothBases(const Robot& robot, unsigned seed) {
+  compareRobot(robot, unidyn::BaseMode::Fixed, seed);
+  compareRobot(robot, unidyn::BaseMode::FreeFloating, seed + 1u);
+}
+
+}  // namespace
+
+TEST_CASE("each process has its own urdfdom: this test Debian's, not the wheel's", "[pinocchio][urdf]") {
+  // load a URDF first, so that urdfdom is surely mapped
+  unidyn::urdf::LoadOptions opt;
+  opt.warning = [](const std::string&) {};  // the mimic joints
+  const UModel um = unidyn::urdf::loadModel(std::string(UNIDYN_PIN_ROBOTS) + "/" + kRobots[0].path, opt);
+  CHECK(um.nv() > 0);
+  checkOneUrdfdom(loadedLibraries(), false, "test_pinocchio_urdf");
+}
+
+TEST_CASE("URDF import matches Pinocchio: Panda", "[pinocchio][urdf]") { compareBothBases(kRobots[0], 101u); }
+TEST_CASE("URDF import matches Pinocchio: Baxter", "[pinocchio][urdf]") { compareBothBases(kRobots[1], 202u); }
+TEST_CASE("URDF import matches Pinocchio: Talos (reduced)", "[pinocchio][urdf]") { compareBothBases(kRobots[2], 303u); }
+TEST_CASE("URDF import matches Pinocchio: UR5", "[pinocchio][urdf]") { compareBothBases(kRobots[3], 404u); }
+TEST_CASE("URDF import matches Pinocchio: Kinova (continuous joints)", "[pinocchio][urdf]") {
+  compareBothBases(kRobots[4], 505u);
+}
