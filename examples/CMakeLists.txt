@@ -1,2 +1,5 @@
 add_executable(dual_arm_kinematics dual_arm_kinematics.cpp)
 target_link_libraries(dual_arm_kinematics PRIVATE unidyn::unidyn unidyn_dev_flags)
+# writes models/space_robot_*.urdf (generated files; see models/README.md)
+add_executable(make_space_robot_urdfs make_space_robot_urdfs.cpp)
+target_link_libraries(make_space_robot_urdfs PRIVATE unidyn::unidyn unidyn_dev_flags)

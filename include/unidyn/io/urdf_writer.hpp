@@ -2,7 +2,9 @@
 /// URDF export (core library: no urdfdom, plain text): a Model<double> to URDF text that unidyn::urdf::loadModel
 /// (io/urdf.hpp) loads back to the same model — same body and joint names, parents, joint types, axes,
 /// placements, inertias, frames and limits; numbers are written with 17 significant digits, so they parse back
-/// to the same doubles, and rotations come back to a few units in the last place.
+/// to the same doubles. Rotations come back to ~1e-15 (a few units in the last place: each rpy angle, rounded to
+/// a double, is already off by up to ~3.5e-16 rad), inertias to ~1e-16 relative (written about the COM, stored
+/// about the body origin).
 ///
 ///   const std::string xml = unidyn::urdf::toUrdf(model, "my_robot");
 ///
