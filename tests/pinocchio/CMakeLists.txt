@@ -1,7 +1,7 @@
 # Cross-checks against Pinocchio. Skipped, visibly, when Pinocchio (or what a check needs) is not found.
 #
-# pinocchio_kinematics: Pinocchio used header-only (its algorithms compile with our flags, no parser needed: the
-#   test builds its Pinocchio models programmatically).
+# pinocchio_kinematics, pinocchio_dynamics: Pinocchio used header-only (its algorithms compile with our flags, no
+#   parser needed: the tests build their Pinocchio models programmatically, with mirror.hpp).
 # pinocchio_urdf: unidyn's URDF import against Pinocchio's compiled parser on example-robot-data's robots, in two
 #   processes (see below).
 #
@@ -59,8 +59,18 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   get_filename_component(_unidyn_pin_prefix "${pinocchio_DIR}/../../.." ABSOLUTE)
   set_tests_properties(pinocchio_kinematics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
+
+  # the dynamics on the same programmatic models (mirror.hpp), header-only too
+  add_executable(test_pinocchio_dynamics test_pinocchio_dynamics.cpp)
+  target_link_libraries(test_pinocchio_dynamics PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags
+                                                        pinocchio::pinocchio_headers)
+  target_include_directories(test_pinocchio_dynamics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  add_test(NAME pinocchio_dynamics COMMAND test_pinocchio_dynamics)
+  set_tests_properties(pinocchio_dynamics PROPERTIES
+                       ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
 else()
   unidyn_pinocchio_skipped(pinocchio_kinematics "${_unidyn_pin_skip_msg}")
+  unidyn_pinocchio_skipped(pinocchio_dynamics "${_unidyn_pin_skip_msg}")
 endif()
 
 # ---- URDF import: unidyn's loader against Pinocchio's parser, in two processes ------------------------------

@@ -12,9 +12,14 @@
 // Request (numbers in PINOCCHIO's conventions):
 //   {"urdf": "/path/robot.urdf",
 //    "base": "fixed" | "free-floating",            // free-floating: JointModelFreeFlyer named root_joint
-//    "quantities": ["placements", ...],            // optional; default: every per-sample quantity below
+//    "quantities": ["placements", ...],            // optional; default: the kinematic ones (placements to com)
 //    "frame_types": ["BODY", ...],                 // optional; frames the per-frame quantities cover (default BODY)
-//    "samples": [{"q": [nq], "v": [nv], "a": [nv]}, ...]}
+//    "gravity": [3],                               // optional; model.gravity.linear() (world). The dynamics
+//                                                  // quantities below require it: no silent (0, 0, -9.81) default
+//    "samples": [{"q": [nq], "v": [nv], "a": [nv],
+//                 "tau": [nv],                     // for aba, aba_fext
+//                 "fext": [[6] x njoints]}, ...]}  // for rnea_fext, aba_fext: one force per joint (universe
+//                                                  // first, unused), in the joint's LOCAL frame, [f; n]
 // Per-sample quantities (each frame of the requested types, in frame-id order):
 //   placements     "oMf": {"translation": [3], "rotation": [[3] x 3]}
 //   jacobians      "J_local", "J_local_world_aligned": 6 x nv, rows [v; ω] (Pinocchio's order), Pinocchio's columns
@@ -25,10 +30,26 @@
 //                  origin in world axes; both from forwardKinematics(q, v, a)
 //   com            "com": {"pinocchio": data.com[0], "mass": data.mass[0] (centerOfMass: model.inertias[0], the
 //                  bodies welded to the universe, left out), "all_bodies": with model.inertias[0] added back}
-// Every sample's reply echoes the q, v, a it read ("q", "v", "a"), so that the caller can check that the
-// numbers crossed the JSON boundary unchanged (nlohmann::json prints the shortest round-tripping decimal).
+// Dynamics (per sample; generalized vectors and M in Pinocchio's velocity order, free-flyer [f; n] / [v; ω] first):
+//   rnea           "rnea": [nv], rnea(q, v, a)
+//   rnea_fext      "rnea_fext": [nv], rnea(q, v, a, fext)
+//   aba            "aba": [nv], aba(q, v, tau) (q̈ of the free-flyer: derivative of the LOCAL twist components)
+//   aba_fext       "aba_fext": [nv], aba(q, v, tau, fext)
+//   crba           "crba": nv x nv, crba(q) with its strictly lower triangle filled from the upper one (crba
+//                  fills the upper triangle only)
+//   nle            "nle": [nv], nonLinearEffects(q, v)
+//   generalized_gravity  "generalized_gravity": [nv], computeGeneralizedGravity(q)
+//   momentum       "momentum": {"hg": {"linear", "angular"} (computeCentroidalMomentum(q, v): about "com", world
+//                  axes), "com": data.com[0] (the moving bodies' COM: model.inertias[0] left out, it does not move),
+//                  "about_origin": {"linear": p, "angular": k_G + com × p}, the total spatial momentum in world
+//                  coordinates about the world origin}
+//   kinetic_energy "kinetic_energy": computeKineticEnergy(q, v)
+//   potential_energy  "potential_energy": {"pinocchio": computePotentialEnergy(q) = −Σ_{joints ≥ 1} m g·c (zero
+//                  at the world origin), "all_bodies": minus m₀ g·c₀ of model.inertias[0] too}
+// Every sample's reply echoes the q, v, a (and tau) it read ("q", "v", "a", "tau"), so that the caller can check
+// that the numbers crossed the JSON boundary unchanged (nlohmann::json prints the shortest round-tripping decimal).
 //
-// Reply: {"pinocchio_version", "urdf", "base", "loaded_libraries": [paths],
+// Reply: {"pinocchio_version", "urdf", "base", "gravity": [3] (model.gravity.linear()), "loaded_libraries": [paths],
 //         "model": {"name", "nq", "nv", "njoints", "nframes", "total_mass" (sum of model.inertias, universe
 //                   included), "neutral": [nq],
 //                   "joints": [{"id", "name", "type" (shortname), "parent", "idx_q", "idx_v", "nq", "nv",
@@ -38,16 +59,21 @@
 //         "samples": [{"q", "v", "a", "frames": [{"id", "name", <per-frame quantities>}], <per-sample quantities>}]}
 // Errors: a message on stderr and exit status 1 (2 for bad usage).
 //
-// Extending (e.g. dynamics: rnea, aba, crba, momentum): add a function to `sampleQuantities()` below. It receives
-// the model, a Data, the sample as read (q, v, a, and any further field the request gives, e.g. "tau") and the
-// per-frame output objects, and writes its results into the sample's reply. Keep numbers in Pinocchio's
-// conventions and state them in the key or in this header.
+// Extending: add a function to `sampleQuantities()` below. It receives the model, a Data, the sample as read (q, v,
+// a, tau and fext when given, and any further field the request gives) and the per-frame output objects, and
+// writes its results into the sample's reply. Keep numbers in Pinocchio's conventions and state them in the key or
+// in this header.
 
+#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/centroidal.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/energy.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/parsers/urdf.hpp>
@@ -100,10 +126,7 @@ json inertia(const pinocchio::Inertia& I) {
   return {{"mass", I.mass()}, {"lever", vec(I.lever())}, {"inertia", mat(I.inertia().matrix())}};
 }
 
-VectorXd readVector(const json& sample, const char* key, Eigen::Index size, size_t index) {
-  const std::string what = "sample " + std::to_string(index) + ", \"" + key + "\"";
-  if (!sample.contains(key)) fail(what + ": missing");
-  const json& a = sample.at(key);
+VectorXd readArray(const json& a, Eigen::Index size, const std::string& what) {
   if (!a.is_array()) fail(what + ": not an array");
   if (static_cast<Eigen::Index>(a.size()) != size)
     fail(what + ": has " + std::to_string(a.size()) + " entries, the model needs " + std::to_string(size));
@@ -114,6 +137,12 @@ VectorXd readVector(const json& sample, const char* key, Eigen::Index size, size
     x[i] = e.get<double>();
   }
   return x;
+}
+
+VectorXd readVector(const json& sample, const char* key, Eigen::Index size, size_t index) {
+  const std::string what = "sample " + std::to_string(index) + ", \"" + key + "\"";
+  if (!sample.contains(key)) fail(what + ": missing");
+  return readArray(sample.at(key), size, what);
 }
 
 const char* frameTypeName(pinocchio::FrameType t) {
@@ -197,9 +226,49 @@ json describeModel(const PinModel& model) {
 // ---- per-sample quantities ---------------------------------------------------------------------------------
 
 struct Sample {
-  const json& in;  // the request's sample (any extra fields, e.g. "tau", are there)
+  const json& in;  // the request's sample (any extra fields are there)
+  size_t index;
   VectorXd q, v, a;
+  bool has_tau = false;
+  VectorXd tau;
+  bool has_fext = false;
+  std::vector<pinocchio::Force> fext;  // per joint, LOCAL
+  bool has_gravity = false;            // the request set model.gravity
 };
+
+void requireGravity(const Sample& s, const char* quantity) {
+  if (!s.has_gravity)
+    fail(std::string("request: quantity \"") + quantity + "\" depends on gravity: give \"gravity\" explicitly");
+}
+const VectorXd& requireTau(const Sample& s, const char* quantity) {
+  if (!s.has_tau) fail("sample " + std::to_string(s.index) + ": \"tau\" missing (needed by \"" + quantity + "\")");
+  return s.tau;
+}
+const std::vector<pinocchio::Force>& requireFext(const Sample& s, const char* quantity) {
+  if (!s.has_fext) fail("sample " + std::to_string(s.index) + ": \"fext\" missing (needed by \"" + quantity + "\")");
+  return s.fext;
+}
+
+// "fext": one [f; n] 6-vector per joint (njoints of them, the universe's first).
+std::vector<pinocchio::Force> readForces(const json& sample, int njoints, size_t index) {
+  const std::string what = "sample " + std::to_string(index) + ", \"fext\"";
+  const json& a = sample.at("fext");
+  if (!a.is_array() || static_cast<int>(a.size()) != njoints)
+    fail(what + ": needs one entry per joint (" + std::to_string(njoints) + ", the universe's first)");
+  std::vector<pinocchio::Force> f;
+  for (size_t j = 0; j < a.size(); ++j) {
+    const VectorXd x = readArray(a[j], 6, what + "[" + std::to_string(j) + "]");
+    f.emplace_back(x.head<3>(), x.tail<3>());
+  }
+  return f;
+}
+
+// The mass matrix with its strictly lower triangle filled from the upper one (crba fills the upper only).
+Eigen::MatrixXd symmetrisedUpper(const Eigen::MatrixXd& M) {
+  Eigen::MatrixXd S = M;
+  S.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+  return S;
+}
 
 struct FrameOut {
   pinocchio::FrameIndex id;
@@ -261,6 +330,63 @@ const std::vector<std::pair<std::string, SampleQuantity>>& sampleQuantities() {
          const Eigen::Vector3d all = (m_moving * c + m0 * m.inertias[0].lever()) / (m_moving + m0);
          out["com"] = {{"pinocchio", vec(c)}, {"mass", m_moving}, {"all_bodies", vec(all)}};
        }},
+      // ---- dynamics
+      {"rnea",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "rnea");
+         out["rnea"] = vec(pinocchio::rnea(m, d, s.q, s.v, s.a));
+       }},
+      {"rnea_fext",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "rnea_fext");
+         out["rnea_fext"] = vec(pinocchio::rnea(m, d, s.q, s.v, s.a, requireFext(s, "rnea_fext")));
+       }},
+      {"aba",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "aba");
+         out["aba"] = vec(pinocchio::aba(m, d, s.q, s.v, requireTau(s, "aba")));
+       }},
+      {"aba_fext",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "aba_fext");
+         out["aba_fext"] =
+             vec(pinocchio::aba(m, d, s.q, s.v, requireTau(s, "aba_fext"), requireFext(s, "aba_fext")));
+       }},
+      {"crba",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         out["crba"] = mat(symmetrisedUpper(pinocchio::crba(m, d, s.q)));
+       }},
+      {"nle",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "nle");
+         out["nle"] = vec(pinocchio::nonLinearEffects(m, d, s.q, s.v));
+       }},
+      {"generalized_gravity",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "generalized_gravity");
+         out["generalized_gravity"] = vec(pinocchio::computeGeneralizedGravity(m, d, s.q));
+       }},
+      {"momentum",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         const pinocchio::Force hg = pinocchio::computeCentroidalMomentum(m, d, s.q, s.v);
+         const Eigen::Vector3d c = d.com[0], p = hg.linear();
+         const Eigen::Vector3d k_origin = hg.angular() + c.cross(p);
+         out["momentum"] = {{"hg", {{"linear", vec(hg.linear())}, {"angular", vec(hg.angular())}}},
+                            {"com", vec(c)},
+                            {"about_origin", {{"linear", vec(p)}, {"angular", vec(k_origin)}}}};
+       }},
+      {"kinetic_energy",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         out["kinetic_energy"] = pinocchio::computeKineticEnergy(m, d, s.q, s.v);
+       }},
+      {"potential_energy",
+       [](const PinModel& m, PinData& d, const Sample& s, std::vector<FrameOut>&, json& out) {
+         requireGravity(s, "potential_energy");
+         const double U = pinocchio::computePotentialEnergy(m, d, s.q);
+         // model.inertias[0] sits at the universe's identity placement
+         const double U0 = -m.inertias[0].mass() * m.gravity.linear().dot(m.inertias[0].lever());
+         out["potential_energy"] = {{"pinocchio", U}, {"all_bodies", U + U0}};
+       }},
   };
   return q;
 }
@@ -275,6 +401,12 @@ json run(const json& req) {
   if (base == "fixed") pinocchio::urdf::buildModel(path, model);
   else if (base == "free-floating") pinocchio::urdf::buildModel(path, pinocchio::JointModelFreeFlyer(), model);
   else fail("request: \"base\" must be \"fixed\" or \"free-floating\", got \"" + base + "\"");
+  bool has_gravity = false;
+  if (req.contains("gravity")) {
+    const VectorXd g = readArray(req.at("gravity"), 3, "request: \"gravity\"");
+    model.gravity = pinocchio::Motion(g, Eigen::Vector3d::Zero());
+    has_gravity = true;
+  }
   PinData data(model);
 
   // which quantities, which frames
@@ -294,7 +426,10 @@ json run(const json& req) {
       wanted.push_back(found);
     }
   } else {
-    for (const auto& k : known) wanted.push_back(&k);
+    for (const auto& k : known)  // the kinematic quantities, which need no gravity, tau or fext
+      if (k.first == "placements" || k.first == "jacobians" || k.first == "velocities" || k.first == "accelerations" ||
+          k.first == "com")
+        wanted.push_back(&k);
   }
   int frame_mask = 0;
   if (req.contains("frame_types")) {
@@ -306,6 +441,7 @@ json run(const json& req) {
   json reply = {{"pinocchio_version", PINOCCHIO_VERSION},
                 {"urdf", path},
                 {"base", base},
+                {"gravity", vec(model.gravity.linear())},
                 {"loaded_libraries", loadedLibraries()},
                 {"model", describeModel(model)}};
 
@@ -315,12 +451,22 @@ json run(const json& req) {
   for (size_t k = 0; k < in_samples.size(); ++k) {
     const json& in = in_samples[k];
     if (!in.is_object()) fail("sample " + std::to_string(k) + ": not an object");
-    Sample s{in, readVector(in, "q", model.nq, k), VectorXd::Zero(model.nv), VectorXd::Zero(model.nv)};
+    Sample s{in, k, readVector(in, "q", model.nq, k), VectorXd::Zero(model.nv), VectorXd::Zero(model.nv),
+             /*has_tau=*/false, VectorXd(), /*has_fext=*/false, {}, has_gravity};
     if (in.contains("v")) s.v = readVector(in, "v", model.nv, k);
     if (in.contains("a")) s.a = readVector(in, "a", model.nv, k);
+    if (in.contains("tau")) {
+      s.tau = readVector(in, "tau", model.nv, k);
+      s.has_tau = true;
+    }
+    if (in.contains("fext")) {
+      s.fext = readForces(in, model.njoints, k);
+      s.has_fext = true;
+    }
     if (!pinocchio::isNormalized(model, s.q, 1e-12))
       fail("sample " + std::to_string(k) + ": q is not normalised (a quaternion or a (cos, sin) pair)");
     json out = {{"q", vec(s.q)}, {"v", vec(s.v)}, {"a", vec(s.a)}};
+    if (s.has_tau) out["tau"] = vec(s.tau);
     json frames_out = json::array();
     for (pinocchio::FrameIndex f = 0; f < static_cast<pinocchio::FrameIndex>(model.nframes); ++f)
       if (model.frames[f].type & frame_mask) frames_out.push_back({{"id", f}, {"name", model.frames[f].name}});

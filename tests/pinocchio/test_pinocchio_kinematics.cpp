@@ -1,32 +1,16 @@
 // Cross-check of unidyn's kinematics against Pinocchio (header-only, built with our flags).
 //
-// The same multibody tree is built in both libraries: random trees from tests/support/random_model.hpp (every
-// joint type, several arms, branches hanging from links, fixed / mobile (planar) / free-floating / free-flying
-// bases) and a hand-made tree with chains of fixed joints, also on mobile bases with other joints. At random
-// (q, v, q̈) the test compares body and frame placements, LOCAL and LOCAL_WORLD_ALIGNED frame Jacobians, frame
-// twists, spatial and classical frame accelerations, J̇ q̇, the stacked end-effector quantities and the centre of
-// mass, to 1e-12 relative (max |ours − Pinocchio| / max(1, max |Pinocchio|)); errors are ~1e-15.
+// The same multibody tree is built in both libraries (the Pinocchio mirror, mirror.hpp): random trees from
+// tests/support/random_model.hpp (every joint type, several arms, branches hanging from links, fixed / mobile
+// (planar) / free-floating / free-flying bases) and a hand-made tree with chains of fixed joints, also on mobile
+// bases with other joints (compare.hpp). At random (q, v, q̈) the test compares body and frame placements, LOCAL
+// and LOCAL_WORLD_ALIGNED frame Jacobians, frame twists, spatial and classical frame accelerations, J̇ q̇, the
+// stacked end-effector quantities and the centre of mass, to 1e-12 relative (max |ours − Pinocchio| /
+// max(1, max |Pinocchio|)); errors are ~1e-15. The conversions between the two libraries are mirror.hpp's.
 //
 // Pinocchio's centerOfMass leaves out model.inertias[0] (bodies welded to the universe, here a fixed base and
 // what is fixed to it); unidyn counts every body, so the reference adds them back.
-//
-// Conversions (unidyn → Pinocchio):
-//   spatial vectors   [ω; v] → [v; ω]
-//   Transform X_AB    SE3(R = X.rotationMatrix(), p = X.r), the pose of B in A
-//   RigidInertia      Inertia(m, com(), inertiaAboutCom())
-//   revolute / prismatic / helical  JointModel{Revolute,Prismatic,Helical}Unaligned(axis[, pitch])
-//   spherical         JointModelSpherical (q = quaternion x y z w, v = ω local: identical)
-//   planar            JointModelPlanar: q = (x, y, θ) → (x, y, cos θ, sin θ); v = (vx, vy, ω) identical
-//   free              JointModelFreeFlyer: q identical; v = [ω; v] → [v; ω]
-//   general           JointModelComposite of one unaligned revolute / prismatic / helical joint per column of Φ,
-//                     identity placements. Exact because the builder requires the columns to commute:
-//                     exp(Σ Φk qk) = Π exp(Φk qk), and each column is unchanged by the later sub-joints'
-//                     motion, so the composite's motion subspace in the child frame is Φ itself.
-//   fixed             no Pinocchio joint: the body is appended (appendBodyToJoint) to the joint carrying its
-//                     parent, at the composed placement; a fixed base is welded to the universe (joint 0).
-// Pinocchio needs joints in depth-first order with parents first: unidyn's body order is exactly that.
-
-#include <catch2/catch.hpp>
+// The dynamics (RNEA, ABA, CRBA, energies, momentum) are checked in test_pinocchio_dynamics.cpp.
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
@@ -34,213 +18,37 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/center-of-mass.hpp>
 
-#include <algorithm>
-#include <cmath>
-#include <cstdlib>
 #include <iostream>
-#include <map>
-#include <sstream>
 #include <string>
 #include <utility>
-#include <vector>
 
-#include "support/random_model.hpp"
+#include "compare.hpp"
+#include "mirror.hpp"
 
 namespace {
 
 using unidyn::Index;
-using unidyn::JointType;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using UModel = unidyn::Model<double>;
 using UData = unidyn::Data<double>;
 using UJoint = unidyn::Joint<double>;
 using UTransform = unidyn::Transform<double>;
+using unidyn::test::Errors;
+using unidyn::test::Mirror;
+using unidyn::test::describe;
+using unidyn::test::toPinQ;
+using unidyn::test::toPinV;
+using unidyn::test::toU;
+using unidyn::test::toUJacobian;
+using unidyn::test::weldedTree;
 
 constexpr double kTol = 1e-12;
-
-pinocchio::SE3 toSE3(const UTransform& X) { return pinocchio::SE3(X.rotationMatrix(), X.r); }
-
-// Pinocchio motion [v; ω] as a unidyn 6-vector [ω; v].
-Eigen::Matrix<double, 6, 1> toU(const pinocchio::Motion& m) {
-  Eigen::Matrix<double, 6, 1> x;
-  x << m.angular(), m.linear();
-  return x;
-}
-
-// ---- the Pinocchio mirror of a unidyn model ---------------------------------------------------------------
-
-struct Mirror {
-  pinocchio::Model model;
-  std::vector<pinocchio::JointIndex> joint_of_body;  // Pinocchio joint carrying unidyn body i
-  std::vector<pinocchio::SE3> body_in_joint;         // pose of body i in that joint's frame
-  std::vector<pinocchio::FrameIndex> frame_id;       // Pinocchio frame of unidyn frame f
-  std::vector<Index> v_to_pin;                       // unidyn velocity index → Pinocchio velocity index
-};
-
-// One unaligned screw joint for a column [ω; v] of a general joint's Φ: [a; 0], [0; a] or [a; p a], |a| = 1.
-template <typename Composite>
-void addScrewColumn(Composite& c, const Eigen::Matrix<double, 6, 1>& col, const std::string& what) {
-  const Eigen::Vector3d w = col.head<3>(), v = col.tail<3>();
-  if (w.norm() == 0.0) {
-    if (std::abs(v.norm() - 1.0) > 1e-14) FAIL(what << ": translation column is not a unit vector: " << v.transpose());
-    c.addJoint(pinocchio::JointModelPrismaticUnaligned(v));
-    return;
-  }
-  if (std::abs(w.norm() - 1.0) > 1e-14) FAIL(what << ": rotation column is not a unit vector: " << w.transpose());
-  const double pitch = w.dot(v);
-  if ((v - pitch * w).norm() > 1e-14)
-    FAIL(what << ": screw column whose axis does not pass through the joint origin: " << col.transpose());
-  if (pitch == 0.0) c.addJoint(pinocchio::JointModelRevoluteUnaligned(w));
-  else c.addJoint(pinocchio::JointModelHelicalUnaligned(w, pitch));
-}
-
-pinocchio::JointModel toPinocchio(const UJoint& j, const std::string& what) {
-  switch (j.type) {
-    case JointType::Revolute: return pinocchio::JointModelRevoluteUnaligned(j.axis);
-    case JointType::Prismatic: return pinocchio::JointModelPrismaticUnaligned(j.axis);
-    case JointType::Helical: return pinocchio::JointModelHelicalUnaligned(j.axis, j.pitch);
-    case JointType::Spherical: return pinocchio::JointModelSpherical();
-    case JointType::Planar: return pinocchio::JointModelPlanar();
-    case JointType::Free: return pinocchio::JointModelFreeFlyer();
-    case JointType::General: {
-      pinocchio::JointModelComposite c;
-      for (int k = 0; k < j.nv; ++k) addScrewColumn(c, j.Phi.col(k), what + ", column " + std::to_string(k));
-      return c;
-    }
-    case JointType::Fixed: break;
-  }
-  FAIL(what << ": no Pinocchio joint for type " << unidyn::toString(j.type));
-  return pinocchio::JointModelFreeFlyer();
-}
-
-Mirror mirror(const UModel& um) {
-  Mirror m;
-  const Index N = um.bodies();
-  m.joint_of_body.resize(N);
-  m.body_in_joint.resize(N);
-  for (Index i = 0; i < N; ++i) {
-    const UJoint& j = um.joint(i);
-    const Index p = um.parent(i);
-    REQUIRE((p < i));  // depth-first, parents first: Pinocchio's order too
-    // pose of the joint's predecessor frame in the Pinocchio joint frame carrying the parent
-    const pinocchio::JointIndex pj = p < 0 ? 0 : m.joint_of_body[p];
-    const pinocchio::SE3 pred = (p < 0 ? pinocchio::SE3::Identity() : m.body_in_joint[p]) * toSE3(um.jointPlacement(i));
-    if (j.type == JointType::Fixed) {
-      m.joint_of_body[i] = pj;
-      m.body_in_joint[i] = pred;
-    } else {
-      const std::string what = "joint '" + um.jointName(i) + "'";
-      m.joint_of_body[i] = m.model.addJoint(pj, toPinocchio(j, what), pred, um.jointName(i));
-      m.body_in_joint[i] = pinocchio::SE3::Identity();
-      REQUIRE(m.model.joints[m.joint_of_body[i]].nv() == j.nv);
-    }
-    const unidyn::RigidInertia<double>& I = um.inertia(i);
-    m.model.appendBodyToJoint(m.joint_of_body[i], pinocchio::Inertia(I.mass, I.com(), I.inertiaAboutCom()),
-                              m.body_in_joint[i]);
-  }
-  // frames: unidyn's (one per body, identity placement, then the declared ones), in unidyn's order
-  for (Index f = 0; f < um.frames(); ++f) {
-    const unidyn::Frame<double>& fr = um.frame(f);
-    const pinocchio::FrameType type = f < N ? pinocchio::BODY : pinocchio::OP_FRAME;
-    m.frame_id.push_back(m.model.addFrame(
-        pinocchio::Frame(fr.name, m.joint_of_body[fr.body], m.body_in_joint[fr.body] * toSE3(fr.placement), type),
-        false));
-  }
-  // velocity indices
-  REQUIRE(m.model.nv == um.nv());
-  m.v_to_pin.assign(um.nv(), -1);
-  for (Index i = 0; i < N; ++i) {
-    const UJoint& j = um.joint(i);
-    if (j.nv == 0) continue;
-    const Index iv = m.model.joints[m.joint_of_body[i]].idx_v();
-    for (int k = 0; k < j.nv; ++k)
-      m.v_to_pin[um.vIndex(i) + k] = j.type == JointType::Free ? iv + (k + 3) % 6 : iv + k;  // [ω; v] → [v; ω]
-  }
-  std::vector<Index> sorted = m.v_to_pin;
-  std::sort(sorted.begin(), sorted.end());
-  for (Index k = 0; k < um.nv(); ++k) REQUIRE(sorted[k] == k);  // a permutation
-  return m;
-}
-
-VectorXd toPinQ(const UModel& um, const Mirror& m, const VectorXd& q) {
-  VectorXd qp(m.model.nq);
-  for (Index i = 0; i < um.bodies(); ++i) {
-    const UJoint& j = um.joint(i);
-    if (j.nq == 0) continue;
-    const Index at = m.model.joints[m.joint_of_body[i]].idx_q(), iq = um.qIndex(i);
-    if (j.type == JointType::Planar) {
-      qp.segment<4>(at) << q[iq], q[iq + 1], std::cos(q[iq + 2]), std::sin(q[iq + 2]);
-    } else {
-      REQUIRE(m.model.joints[m.joint_of_body[i]].nq() == j.nq);
-      qp.segment(at, j.nq) = q.segment(iq, j.nq);  // quaternions x y z w in both
-    }
-  }
-  return qp;
-}
-
-VectorXd toPinV(const Mirror& m, const VectorXd& v) {
-  VectorXd vp(v.size());
-  for (Index k = 0; k < v.size(); ++k) vp[m.v_to_pin[k]] = v[k];
-  return vp;
-}
-
-// A Pinocchio 6 × nv Jacobian ([v; ω] rows, Pinocchio columns) in unidyn's layout.
-MatrixXd toUJacobian(const Mirror& m, const pinocchio::Data::Matrix6x& Jp) {
-  MatrixXd J(6, Jp.cols());
-  for (Index k = 0; k < J.cols(); ++k) {
-    J.col(k).head<3>() = Jp.col(m.v_to_pin[k]).tail<3>();
-    J.col(k).tail<3>() = Jp.col(m.v_to_pin[k]).head<3>();
-  }
-  return J;
-}
-
-// ---- error bookkeeping -------------------------------------------------------------------------------------
-
-struct Worst {
-  double err = 0.0;
-  std::string where;
-};
-
-class Errors {
- public:
-  template <typename A, typename B>
-  void add(const std::string& what, const Eigen::MatrixBase<A>& ours, const Eigen::MatrixBase<B>& ref,
-           const std::string& where) {
-    const double e = unidyn::test::relErr(ours, ref);
-    Worst& w = worst_[what];
-    if (std::isnan(w.err)) return;  // a NaN stays the worst
-    if (!(e <= w.err) || w.where.empty()) {
-      w.err = e;
-      w.where = where;
-    }
-  }
-  // One CHECK per quantity; prints the largest error of the model (and every quantity's with UNIDYN_VERBOSE set).
-  void check(const std::string& model_name) const {
-    const bool verbose = std::getenv("UNIDYN_VERBOSE") != nullptr;
-    std::string worst_what;
-    double worst = -1.0;
-    for (const auto& [what, w] : worst_) {
-      if (verbose) std::cout << "    " << what << ": " << w.err << "\n";
-      if (!(w.err <= worst)) {
-        worst = w.err;
-        worst_what = what;
-      }
-      INFO(model_name << ", " << what << ": max rel. error " << w.err << " at " << w.where);
-      CHECK(w.err <= kTol);
-    }
-    std::cout << "  " << worst_.size() << " quantities, max rel. error " << worst << " (" << worst_what << ")\n";
-    std::cout.flush();
-  }
-
- private:
-  std::map<std::string, Worst> worst_;
-};
 
 // ---- the comparison ----------------------------------------------------------------------------------------
 
 void compare(const UModel& um, const std::string& name, int samples, unsigned seed) {
-  const Mirror mir = mirror(um);
+  const Mirror mir = unidyn::test::mirror(um);
   const pinocchio::Model& pm = mir.model;
   pinocchio::Data pd(pm), pd0(pm);
   UData ud(um);
@@ -346,47 +154,7 @@ void compare(const UModel& um, const std::string& name, int samples, unsigned se
       }
     }
   }
-  err.check(name);
-}
-
-std::string describe(const UModel& um) {
-  std::map<std::string, int> count;
-  for (Index i = 1; i < um.bodies(); ++i) {
-    const UJoint& j = um.joint(i);
-    std::string t = unidyn::toString(j.type);
-    if (j.type == JointType::General) t += "(" + std::to_string(j.nv) + " DoF)";
-    ++count[t];
-  }
-  std::ostringstream os;
-  os << unidyn::toString(um.baseMode()) << " base (" << unidyn::toString(um.joint(0).type) << "), " << um.bodies() - 1
-     << " links, nq " << um.nq() << ", nv " << um.nv() << ", joints:";
-  for (const auto& [t, n] : count) os << " " << t << " ×" << n;
-  return os.str();
-}
-
-// A fixed base with a bracket welded to it, a chain of two fixed joints, and arms hanging from welded bodies:
-// exercises the folding of fixed joints into Pinocchio's joints (and into the universe's inertia).
-UModel weldedTree(unsigned seed, unidyn::BaseMode mode, const UJoint& mobile_joint = UJoint::planar()) {
-  unidyn::test::RandomTree<double> r(seed);
-  unidyn::ModelBuilder<double> b;
-  b.setBase("base", r.inertia(10, 50), mode, mobile_joint);
-  b.addBody("bracket", "base", "weld0", UJoint::fixed(), r.transform(), r.inertia());
-  b.addBody("plate", "bracket", "weld1", UJoint::fixed(), r.transform(), r.inertia());
-  b.addBody("a1", "plate", "ja1", UJoint::revolute(r.unit()), r.transform(), r.inertia());
-  b.addBody("a2", "a1", "ja2", UJoint::helical(r.unit(), 0.15), r.transform(), r.inertia());
-  b.addBody("a3", "a2", "ja3", UJoint::fixed(), r.transform(), r.inertia());
-  b.addBody("a4", "a3", "ja4", UJoint::spherical(), r.transform(), r.inertia());
-  b.addBody("b1", "bracket", "jb1", UJoint::prismatic(r.unit()), r.transform(), r.inertia());
-  b.addBody("b2", "b1", "jb2", r.joint(6), r.transform(), r.inertia());  // cylindrical
-  b.addBody("b3", "b2", "jb3", r.joint(7), r.transform(), r.inertia());  // 3 translations
-  b.addBody("b4", "b3", "jb4", UJoint::free(), r.transform(), r.inertia());
-  b.addBody("c1", "base", "jc1", UJoint::planar(), r.transform(), r.inertia());
-  b.addFrame("tool_a", "a4", r.transform(0.2), true);
-  b.addFrame("tool_b", "b4", r.transform(0.2), true);
-  b.addFrame("tool_c", "c1", r.transform(0.2), true);
-  b.addFrame("on_plate", "plate", r.transform(0.2), true);
-  b.addFrame("on_a3", "a3", r.transform(0.2));
-  return b.build();
+  err.check(name, kTol);
 }
 
 constexpr int kSamples = 50;

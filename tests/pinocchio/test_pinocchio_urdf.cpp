@@ -14,12 +14,17 @@
 //     with the same parent joint and placement in it;
 //   - at each state: every link frame's placement, LOCAL and LOCAL_WORLD_ALIGNED Jacobians, LOCAL and
 //     world-aligned twists, LOCAL spatial and world-aligned classical accelerations, and the centre of mass,
-//     to 1e-12 relative (max |unidyn − Pinocchio| / max(1, max |Pinocchio|)).
+//     to 1e-12 relative (max |unidyn − Pinocchio| / max(1, max |Pinocchio|));
+//   - the dynamics (compareDynamics), with gravity zero and (0, 0, −9.81), at kDynamicsSamples random states
+//     (q, v, q̈, τ, a wrench per body): rnea and aba, each also with external wrenches, crba, nonLinearEffects,
+//     the generalized gravity, the total spatial momentum (world coordinates, about the origin) and the centroidal
+//     one, kinetic and potential energy, the centre of mass, to 1e-9 relative (errors are ~1e-13).
 // Conversions (unidyn → Pinocchio), joints matched by NAME:
 //   q   continuous joints (Pinocchio nq = 2): θ → (cos θ, sin θ); planar (x, y, θ) → (x, y, cos θ, sin θ);
 //       free joints identical (p; quaternion x y z w); other joints identical
 //   v   free joints [ω; v] → [v; ω] (both body frame / LOCAL); other joints identical, at Pinocchio's idx_v
 //   spatial vectors and Jacobian rows [ω; v] ← [v; ω]; Jacobian columns through the same velocity mapping
+//   τ, q̈   as v (a free base's τ[0:6] = [n; f] ← [f; n], base coordinates both); M: rows and columns
 // Pinocchio's centerOfMass leaves out model.inertias[0] (links welded to the universe: a fixed base and what is
 // fixed to it); the reference tool adds it back ("all_bodies"), as unidyn counts every body.
 // The JSON numbers must cross unchanged: the reference echoes each state and the test compares bit for bit.
@@ -45,8 +50,12 @@
 #include <string>
 #include <vector>
 
+#include "unidyn/algorithm/aba.hpp"
+#include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/jacobian.hpp"
 #include "unidyn/algorithm/kinematics.hpp"
+#include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/io/urdf.hpp"
 #include "unidyn/model/configuration.hpp"
 #include "unidyn/model/data.hpp"
@@ -64,6 +73,9 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 constexpr double kTol = 1e-12;
 constexpr int kSamples = 20;
+constexpr double kTolDynamics = 1e-9;
+constexpr int kDynamicsSamples = 100;
+const Eigen::Vector3d kGravity(0.0, 0.0, -9.81);
 
 template <typename A, typename B>
 double relErr(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
@@ -328,6 +340,25 @@ MatrixXd toUJacobian(const Mapping& m, const MatrixXd& Jp) {
   return J;
 }
 
+// A Pinocchio generalized vector (τ, q̈) in unidyn's layout.
+VectorXd fromPinV(const Mapping& m, const VectorXd& xp) {
+  REQUIRE(xp.size() == static_cast<Index>(m.v_to_pin.size()));
+  VectorXd x(xp.size());
+  for (Index k = 0; k < x.size(); ++k) x[k] = xp[m.v_to_pin[static_cast<size_t>(k)]];
+  return x;
+}
+
+// A Pinocchio nv × nv matrix in unidyn's layout (rows and columns).
+MatrixXd fromPinM(const Mapping& m, const MatrixXd& Mp) {
+  const Index n = static_cast<Index>(m.v_to_pin.size());
+  REQUIRE(Mp.rows() == n);
+  REQUIRE(Mp.cols() == n);
+  MatrixXd M(n, n);
+  for (Index r = 0; r < n; ++r)
+    for (Index c = 0; c < n; ++c) M(r, c) = Mp(m.v_to_pin[static_cast<size_t>(r)], m.v_to_pin[static_cast<size_t>(c)]);
+  return M;
+}
+
 // ---- error bookkeeping -------------------------------------------------------------------------------------
 
 struct Worst {
@@ -352,7 +383,7 @@ class Errors {
       w.set = true;
     }
   }
-  void check(const std::string& model_name) const {
+  void check(const std::string& model_name, double tol = kTol) const {
     std::string worst_what;
     double worst = -1.0;
     for (const auto& [what, w] : worst_) {
@@ -362,7 +393,7 @@ class Errors {
         worst_what = what;
       }
       INFO(model_name << ", " << what << ": max rel. error " << w.err << " at " << w.where);
-      CHECK(w.err <= kTol);
+      CHECK(w.err <= tol);
     }
     std::cout << "  " << model_name << ": " << worst_.size() << " quantities, max rel. error " << worst << " ("
               << worst_what << ")\n";
@@ -390,6 +421,138 @@ struct Robot {
   const char* name;
   const char* path;  // under example-robot-data's robots/
 };
+
+// The dynamics at kDynamicsSamples random states (the first at the neutral configuration), with the model's gravity
+// zero or kGravity (unidyn: LoadOptions.gravity; Pinocchio: the request's "gravity", set explicitly either way):
+//   rnea, rnea + fext, aba, aba + fext, crba (Pinocchio's upper triangle symmetrised), nonLinearEffects, generalized
+//   gravity, the total spatial momentum in world coordinates about the world origin (Pinocchio: hg about its COM,
+//   angular part k_G + c × p), the centroidal momentum (where nothing is welded to the universe: otherwise unidyn's
+//   COM counts bodies Pinocchio's com[0] leaves out), kinetic and potential energy (Pinocchio's −Σ m g·c over its
+//   joints, plus model.inertias[0]'s: the same sign and zero as unidyn's) and the centre of mass,
+// to kTolDynamics relative. τ, q̈ and M through the velocity mapping (free-flyer halves swapped; M's rows and
+// columns). External wrenches: one random wrench per unidyn body (body coordinates); Pinocchio's per joint, in
+// the joint's LOCAL frame, is the sum over the bodies it carries of the wrench moved by the body frame's placement in
+// the joint (a URDF link frame is its joint's frame: identity for the moving links; a fixed base sits on the
+// universe, whose entry Pinocchio ignores, as unidyn's fixed joint 0 projects its wrench on no DoF).
+void compareDynamics(const std::string& path, const std::string& base, const std::string& robot_name,
+                     unidyn::BaseMode mode, const Mapping& map, const json& pm,
+                     const std::map<std::string, PinFrame>& pin_frames, bool gravity, unsigned seed) {
+  const std::string name = robot_name + ", " + base + " base, " + (gravity ? "gravity (0, 0, -9.81)" : "no gravity");
+  const std::string tag = robot_name + "_" + base + (gravity ? "_gravity" : "_nogravity");
+  const Eigen::Vector3d g = gravity ? kGravity : Eigen::Vector3d::Zero();
+  unidyn::urdf::LoadOptions opt;
+  opt.base = mode;
+  opt.gravity = g;
+  opt.warning = [](const std::string&) {};  // reported by the kinematics part
+  const UModel um = unidyn::urdf::loadModel(path, opt);
+  UData ud(um);
+  REQUIRE(um.gravity() == g);
+  REQUIRE(um.nv() == static_cast<Index>(map.v_to_pin.size()));
+  REQUIRE(um.bodies() == static_cast<Index>(map.joint_of_body.size()));
+  const int njoints = pm.at("njoints").get<int>();
+  const double m0 = map.pin_joints[0].inertia.at("mass").get<double>();  // welded to the universe
+
+  // each body's frame in its Pinocchio joint, for the external wrenches
+  std::vector<unidyn::Transform<double>> X_joint_body;
+  for (Index i = 0; i < um.bodies(); ++i) {
+    const auto it = pin_frames.find(um.bodyName(i));
+    INFO(name << ": no Pinocchio BODY frame for unidyn body '" << um.bodyName(i) << "'");
+    REQUIRE(it != pin_frames.end());
+    REQUIRE(it->second.parent_joint == map.joint_of_body[static_cast<size_t>(i)]);
+    X_joint_body.push_back(unidyn::Transform<double>::fromPose(it->second.R, it->second.p));
+  }
+
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  struct State {
+    VectorXd q, v, a, tau;
+    std::vector<unidyn::Force<double>> fext;
+  };
+  std::vector<State> states;
+  json samples = json::array();
+  for (int s = 0; s < kDynamicsSamples; ++s) {
+    State st;
+    st.q = s == 0 ? unidyn::neutral(um) : unidyn::randomConfiguration(um, rng);
+    st.v.resize(um.nv());
+    st.a.resize(um.nv());
+    st.tau.resize(um.nv());
+    for (Index k = 0; k < um.nv(); ++k) st.v[k] = U(rng);
+    for (Index k = 0; k < um.nv(); ++k) st.a[k] = U(rng);
+    for (Index k = 0; k < um.nv(); ++k) st.tau[k] = U(rng);
+    std::vector<Vector6d> fj(static_cast<size_t>(njoints), Vector6d::Zero());  // per Pinocchio joint, [n; f]
+    for (Index i = 0; i < um.bodies(); ++i) {
+      const unidyn::Force<double> f(Eigen::Vector3d(U(rng), U(rng), U(rng)), Eigen::Vector3d(U(rng), U(rng), U(rng)));
+      st.fext.push_back(f);
+      fj[static_cast<size_t>(map.joint_of_body[static_cast<size_t>(i)])] +=
+          X_joint_body[static_cast<size_t>(i)].applyTranspose(f).data;
+    }
+    json fext = json::array();
+    for (const Vector6d& f : fj) fext.push_back(toJson(Vector6d((Vector6d() << f.tail<3>(), f.head<3>()).finished())));
+    samples.push_back({{"q", toJson(toPinQ(um, map, st.q))},
+                       {"v", toJson(toPinV(map, st.v))},
+                       {"a", toJson(toPinV(map, st.a))},
+                       {"tau", toJson(toPinV(map, st.tau))},
+                       {"fext", fext}});
+    states.push_back(std::move(st));
+  }
+  const json request = {{"urdf", path},
+                        {"base", base},
+                        {"gravity", toJson(g)},
+                        {"quantities", json::array({"rnea", "rnea_fext", "aba", "aba_fext", "crba", "nle",
+                                                    "generalized_gravity", "momentum", "kinetic_energy",
+                                                    "potential_energy", "com"})},
+                        {"frame_types", json::array()},
+                        {"samples", samples}};
+  const json reply = callReference(request, tag);
+  REQUIRE(toVector(reply.at("gravity")) == g);
+  REQUIRE(reply.at("model").at("nv") == pm.at("nv"));
+  REQUIRE(reply.at("samples").size() == static_cast<size_t>(kDynamicsSamples));
+
+  Errors err;
+  size_t inexact = 0, numbers = 0;
+  for (int s = 0; s < kDynamicsSamples; ++s) {
+    const json& rs = reply.at("samples")[static_cast<size_t>(s)];
+    const State& st = states[static_cast<size_t>(s)];
+    const std::string at = name + ", sample " + std::to_string(s) + (s == 0 ? " (neutral q)" : "");
+    for (const char* key : {"q", "v", "a", "tau"}) {
+      const json& sent = samples[static_cast<size_t>(s)].at(key);
+      const json& echo = rs.at(key);
+      REQUIRE(sent.size() == echo.size());
+      for (size_t k = 0; k < sent.size(); ++k, ++numbers)
+        if (sent[k].get<double>() != echo[k].get<double>()) ++inexact;
+    }
+    err.add("rnea", unidyn::rnea(um, ud, st.q, st.v, st.a), fromPinV(map, toVector(rs.at("rnea"))), at);
+    err.add("rnea + fext", unidyn::rnea(um, ud, st.q, st.v, st.a, &st.fext),
+            fromPinV(map, toVector(rs.at("rnea_fext"))), at);
+    err.add("aba", unidyn::aba(um, ud, st.q, st.v, st.tau), fromPinV(map, toVector(rs.at("aba"))), at);
+    err.add("aba + fext", unidyn::aba(um, ud, st.q, st.v, st.tau, &st.fext),
+            fromPinV(map, toVector(rs.at("aba_fext"))), at);
+    err.add("crba (M)", unidyn::crba(um, ud, st.q), fromPinM(map, toMatrix(rs.at("crba"))), at);
+    err.add("nonLinearEffects", unidyn::nonLinearEffects(um, ud, st.q, st.v), fromPinV(map, toVector(rs.at("nle"))),
+            at);
+    err.add("generalized gravity", unidyn::gravityVector(um, ud, st.q),
+            fromPinV(map, toVector(rs.at("generalized_gravity"))), at);
+
+    unidyn::forwardKinematics(um, ud, st.q, st.v);
+    const json& mom = rs.at("momentum");
+    err.add("momentum (world, about the origin)", unidyn::spatialMomentum(um, ud).data, toU(mom.at("about_origin")),
+            at);
+    const Eigen::Vector3d c = unidyn::centerOfMass(um, ud);
+    if (m0 == 0.0) err.add("centroidal momentum", unidyn::centroidalMomentum(ud).data, toU(mom.at("hg")), at);
+    err.addValue("kinetic energy",
+                 std::abs(unidyn::kineticEnergy(um, ud) - rs.at("kinetic_energy").get<double>()) /
+                     std::max(1.0, std::abs(rs.at("kinetic_energy").get<double>())),
+                 at);
+    const double Up = rs.at("potential_energy").at("all_bodies").get<double>();
+    err.addValue("potential energy", std::abs(unidyn::potentialEnergy(um, ud) - Up) / std::max(1.0, std::abs(Up)), at);
+    err.add("centre of mass", c, toVector(rs.at("com").at("all_bodies")), at);
+  }
+  std::cout << name << ": " << kDynamicsSamples << " states, nv " << um.nv()
+            << (m0 > 0.0 ? ", mass welded to the universe " + std::to_string(m0) + " kg" : std::string()) << "\n";
+  INFO(name << ": " << inexact << " of " << numbers << " numbers changed crossing JSON");
+  CHECK(inexact == 0);
+  err.check(name, kTolDynamics);
+}
 
 void compareRobot(const Robot& robot, unidyn::BaseMode mode, unsigned seed) {
   const std::string path = std::string(UNIDYN_PIN_ROBOTS) + "/" + robot.path;
@@ -566,6 +729,9 @@ void compareRobot(const Robot& robot, unidyn::BaseMode mode, unsigned seed) {
   INFO(name << ": " << inexact << " of " << numbers << " numbers changed crossing JSON");
   CHECK(inexact == 0);
   err.check(name);
+
+  for (bool gravity : {false, true})
+    compareDynamics(path, base, robot.name, mode, map, pm, pin_frames, gravity, seed + (gravity ? 2000u : 1000u));
 }
 
 const Robot kRobots[] = {
