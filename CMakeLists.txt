@@ -84,3 +84,9 @@ if(UNIDYN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- fuzzing: libFuzzer targets (clang only, separate configure; see scripts/fuzz-urdf.sh) --------------
+option(UNIDYN_FUZZ "Build the libFuzzer target fuzz_urdf (needs clang and urdfdom)" OFF)
+if(UNIDYN_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

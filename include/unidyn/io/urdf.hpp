@@ -14,9 +14,10 @@
 /// - Axes that are not unit length are normalised, with a warning; a zero axis is an error.
 /// Every error is a UrdfError whose message starts with the file (or "<string>") and names the link or joint.
 /// urdfdom reports parse errors through console_bridge; they are captured into the exception, not printed.
-/// Before urdfdom sees the text, two guards against its failure modes: XML nested deeper than kMaxXmlDepth is
-/// rejected (TinyXML parses recursively and overflows the stack), and so are joint cycles (urdfdom accepts some and
-/// leaks the model on the others).
+/// Before urdfdom sees the text, guards against its failure modes: rejected are XML nested deeper than kMaxXmlDepth
+/// (TinyXML parses recursively and overflows the stack), joint cycles (urdfdom accepts some and leaks the model on
+/// the others), '%' in numeric attributes and material names (urdfdom uses them as printf formats on errors), and
+/// NUL characters (TinyXML reads past the end of the text on a cut-off UTF-8 sequence; it is also given padding).
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>  // urdfdom 3's XML parser (its CMake target links it)
@@ -28,6 +29,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "unidyn/model/builder.hpp"
@@ -113,15 +115,38 @@ inline size_t xmlNestingDepth(const std::string& s) {
   return deepest;
 }
 
-// A joint on a cycle of the joint graph (parent link → child link) as urdfdom will read it from `xml`, or "" if it is
-// acyclic. urdfdom links each link to its children by shared_ptr, so such a cycle is a reference cycle: it accepts
-// some (a link its own parent, or a cycle the root does not reach) and leaks the parsed model when it rejects the URDF
-// for another reason.
-inline std::string jointCycle(const std::string& xml) {
+// What urdfdom 3 would mishandle in `xml`, as an error message ("" if nothing), checked on TinyXML's parse of it:
+// - a cycle of joints (parent link → child link). urdfdom links each link to its children by shared_ptr, so a cycle
+//   is a reference cycle: it accepts some (a link its own parent, a cycle the root does not reach) and leaks the
+//   parsed model when it rejects the URDF for another reason.
+// - '%' in a numeric attribute of a link, joint or material, or in a material name. On a parse error urdfdom passes
+//   such text to console_bridge as the printf format ("%n" writes through a garbage pointer). A numeric value with a
+//   '%' is invalid anyway.
+inline std::string urdfdomPrecheck(const std::string& xml) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   const TiXmlElement* robot = doc.FirstChildElement("robot");
   if (!robot) return "";
+  static const std::set<std::string> numeric{
+      "xyz", "rpy", "value", "size", "radius", "length", "scale", "rgba", "ixx", "ixy", "ixz", "iyy", "iyz", "izz",
+      "lower", "upper", "effort", "velocity", "damping", "friction", "soft_lower_limit", "soft_upper_limit",
+      "k_position", "k_velocity", "rising", "falling", "multiplier", "offset"};
+  for (const TiXmlElement* top = robot->FirstChildElement(); top; top = top->NextSiblingElement()) {
+    const std::string kind = top->ValueStr();
+    if (kind != "link" && kind != "joint" && kind != "material") continue;
+    std::vector<const TiXmlElement*> todo{top};  // depth-first over the subtree (at most kMaxXmlDepth deep)
+    while (!todo.empty()) {
+      const TiXmlElement* e = todo.back();
+      todo.pop_back();
+      for (const TiXmlAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+        const std::string name = a->Name(), value = a->Value();
+        if (value.find('%') == std::string::npos) continue;
+        if (numeric.count(name) || (e->ValueStr() == "material" && name == "name"))
+          return "'%' in attribute '" + name + "' of <" + e->ValueStr() + "> (\"" + value + "\") is not supported";
+      }
+      for (const TiXmlElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) todo.push_back(c);
+    }
+  }
   std::map<std::string, std::vector<std::pair<std::string, std::string>>> children;  // link → (joint, child link)
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
     const TiXmlElement* p = j->FirstChildElement("parent");
@@ -147,7 +172,7 @@ inline std::string jointCycle(const std::string& xml) {
       }
       const std::string& child = it->second[k].second;
       int& st = state[child];
-      if (st == 1) return it->second[k].first;
+      if (st == 1) return "joint '" + it->second[k].first + "' closes a cycle (the joints must form a tree)";
       if (st == 0) {
         st = 1;
         path.emplace_back(child, 0);
@@ -328,14 +353,20 @@ inline Model<double> loadModelFromString(const std::string& xml, const LoadOptio
     if (detail::xmlNestingDepth(xml) > kMaxXmlDepth)
       throw UrdfError("unidyn: " + source + ": invalid URDF: XML elements nested more than " + std::to_string(kMaxXmlDepth) +
                       " deep");
-    const std::string cycle = detail::jointCycle(xml);
-    if (!cycle.empty())
-      throw UrdfError("unidyn: " + source + ": invalid URDF: joint '" + cycle + "' closes a cycle (the joints must form a tree)");
+    // TinyXML takes a UTF-8 lead byte's whole sequence without looking for the end of the text, so a sequence cut
+    // short by the terminator made it read (and parse) past the end of the buffer. XML has no NUL characters: reject
+    // them, and give TinyXML a copy padded with NULs (a sequence is at most 4 bytes), where it stops.
+    const size_t nul = xml.find('\0');
+    if (nul != std::string::npos)
+      throw UrdfError("unidyn: " + source + ": invalid URDF: NUL character at byte " + std::to_string(nul));
+    const std::string text = xml + std::string(4, '\0');
+    const std::string problem = detail::urdfdomPrecheck(text);
+    if (!problem.empty()) throw UrdfError("unidyn: " + source + ": invalid URDF: " + problem);
     ::urdf::ModelInterfaceSharedPtr urdf;
     {
       detail::CaptureLog log;
       try {
-        urdf = ::urdf::parseURDF(xml);
+        urdf = ::urdf::parseURDF(text);
       } catch (const std::exception& e) {
         throw UrdfError("unidyn: " + source + ": invalid URDF: " + e.what());
       }
