@@ -160,3 +160,29 @@ TEST_CASE("massless links that keep the dynamics regular are accepted", "[urdf]"
   CHECK(m.bodies() == 3);
   CHECK(m.inertia(1).mass == 0.0);
 }
+
+TEST_CASE("URDF end-effectors, flexible base springs, planar axis sign, directories", "[urdf]") {
+  const std::string xml = robot(link("base") + link("l1") + link("l2") + link("tool", ""),
+                                joint("j1", "revolute", "base", "l1") + joint("j2", "revolute", "l1", "l2") +
+                                    joint("jt", "fixed", "l2", "tool", "", "<origin xyz=\"0 0 0.1\"/>"));
+  unidyn::urdf::LoadOptions opt;
+  opt.end_effectors = {"tool", "l1"};
+  opt.base = BaseMode::Flexible;
+  opt.base_stiffness = Matrix6<S>::Identity() * 1e4;
+  opt.base_damping = Matrix6<S>::Identity() * 10;
+  opt.base_rest = Transform<S>::translation(Vector3<S>(0, 0, 2));
+  const Model<S> m = load(xml, opt);
+  REQUIRE(m.endEffectors().size() == 2);
+  CHECK(m.frame(m.endEffectors()[0]).name == "tool");
+  CHECK(m.frame(m.endEffectors()[1]).name == "l1");
+  CHECK(m.baseStiffness()(0, 0) == 1e4);
+  CHECK(m.baseDamping()(5, 5) == 10);
+  CHECK(m.restConfiguration()[2] == 2.0);
+  opt.end_effectors = {"gripper"};
+  CHECK_THROWS_WITH(load(xml, opt), Contains("test.urdf") && Contains("unknown frame 'gripper'"));
+  opt.end_effectors = {"tool", "tool"};
+  CHECK_THROWS_WITH(load(xml, opt), Contains("'tool' is declared an end-effector twice"));
+  CHECK_THROWS_WITH(load(robot(link("base") + link("l1"), joint("j1", "planar", "base", "l1", "<axis xyz=\"0 0 -1\"/>"))),
+                    Contains("joint 'j1': planar joints are supported with axis (0 0 1) only"));
+  CHECK_THROWS_WITH(unidyn::urdf::loadModel(UNIDYN_SOURCE_DIR), Contains("is a directory"));
+}

@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -53,6 +54,11 @@ struct PassiveJoint {
 struct LoadOptions {
   BaseMode base = BaseMode::Fixed;
   Joint<double> mobile_joint = Joint<double>::planar();  // the base joint for BaseMode::Mobile
+  /// BaseMode::Flexible: the base's 6 × 6 stiffness Kb and damping Db (angular rows first) and its rest pose.
+  Matrix6<double> base_stiffness = Matrix6<double>::Zero(), base_damping = Matrix6<double>::Zero();
+  Transform<double> base_rest;
+  /// Links (or their frames) to declare as end-effectors, in this order (Model::endEffectors()).
+  std::vector<std::string> end_effectors;
   std::vector<PassiveJoint> passive;
   Vector3<double> gravity = Vector3<double>::Zero();
   /// Called with each warning (mimic joints, normalised axes); by default they go to std::cerr.
@@ -278,7 +284,7 @@ struct Loader {
         validate::fail(jwhat + ": child link '" + c->name + "' already has the parent joint '" + parent_joint[c->name] +
                        "' (a link has at most one)");
       const Transform<double> X_LJ = toTransform(j.parent_to_joint_origin_transform, jwhat + " origin");
-      if (j.mimic) {
+      if (j.mimic && j.type != ::urdf::Joint::FIXED) {  // a mimic tag on a merged fixed joint has no effect
         report.mimics.push_back({j.name, j.mimic->joint_name, j.mimic->multiplier, j.mimic->offset});
         report.warnings.push_back(jwhat + " mimics '" + j.mimic->joint_name + "': loaded as an independent joint");
       }
@@ -298,7 +304,7 @@ struct Loader {
         case ::urdf::Joint::FLOATING: nb.joint = Joint<double>::free(); break;
         case ::urdf::Joint::PLANAR: {
           const Vector3<double> a = unitAxis(j, jwhat, report);
-          if (std::abs(std::abs(a.z()) - 1.0) > 1e-9)
+          if (std::abs(a.z() - 1.0) > 1e-9)
             validate::fail(jwhat + ": planar joints are supported with axis (0 0 1) only, got " + validate::vec(a));
           nb.joint = Joint<double>::planar();
           break;
@@ -336,6 +342,8 @@ struct Loader {
     }
     for (const FrameSpec& f : frames) b.addFrame(f.name, f.body, f.placement);
     for (const PassiveJoint& p : opt.passive) b.setForceLaw(p.joint, p.law, p.stiffness, p.damping, p.dof);
+    if (opt.base == BaseMode::Flexible) b.setBaseSpring(opt.base_stiffness, opt.base_damping, opt.base_rest);
+    for (const std::string& f : opt.end_effectors) b.addEndEffector(f);
     b.setGravity(opt.gravity);
     return b.build();
   }
@@ -398,6 +406,8 @@ inline Model<double> loadModelFromString(const std::string& xml, const LoadOptio
 
 /// Load a model from a URDF file.
 inline Model<double> loadModel(const std::string& path, const LoadOptions& options = {}, LoadReport* report = nullptr) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw UrdfError("unidyn: " + path + ": is a directory, not a URDF file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UrdfError("unidyn: " + path + ": cannot open file");
   std::ostringstream ss;

@@ -72,6 +72,14 @@ class ModelBuilder {
     return *this;
   }
 
+  /// Declare an existing frame (a body's own frame, or one added with addFrame) an end-effector; end-effectors
+  /// are stacked in declaration order.
+  ModelBuilder& addEndEffector(const std::string& frame) {
+    checkName(frame, "end-effector");
+    end_effector_names_.push_back(frame);
+    return *this;
+  }
+
   /// Mark DoF `dof` of a joint (all of its DoFs if dof < 0) passive with a force law and, for a
   /// spring–damper, stiffness K ≥ 0 and damping D ≥ 0. ForceLaw::Active makes it active again.
   ModelBuilder& setForceLaw(const std::string& joint, ForceLaw law, S stiffness = S(0), S damping = S(0), int dof = -1) {
@@ -204,6 +212,7 @@ class ModelBuilder {
   BaseMode base_mode_ = BaseMode::Fixed;
   std::vector<BodySpec> bodies_;
   std::vector<FrameSpec> frames_;
+  std::vector<std::string> end_effector_names_;
   std::vector<LawSpec> laws_;
   std::map<std::string, VectorX<S>> rest_;
   std::map<std::string, LimitSpec> limits_;
@@ -386,6 +395,15 @@ Model<S> ModelBuilder<S>::build() const {
     if (it == body_of.end()) fail("frame '" + f.name + "': unknown body '" + f.body + "'");
     m.frames_.push_back(Frame<S>{f.name, index_of[it->second], f.placement});
     if (f.end_effector) m.end_effectors_.push_back(static_cast<Index>(m.frames_.size() - 1));
+  }
+  for (const std::string& name : end_effector_names_) {
+    Index id = -1;
+    for (Index f = 0; f < static_cast<Index>(m.frames_.size()); ++f)
+      if (m.frames_[f].name == name) id = f;
+    if (id < 0) fail("end-effector names an unknown frame '" + name + "'");
+    for (Index e : m.end_effectors_)
+      if (e == id) fail("frame '" + name + "' is declared an end-effector twice");
+    m.end_effectors_.push_back(id);
   }
   m.gravity_ = gravity_;
 
