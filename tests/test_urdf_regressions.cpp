@@ -2,6 +2,8 @@
 // crashed, hung or leaked; each must now give a clean UrdfError (or load).
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <random>
 #include <string>
 
 #include "unidyn/io/urdf.hpp"
@@ -118,4 +120,19 @@ TEST_CASE("a UTF-8 sequence cut off by the end of the URDF is not read past", "[
   expectError("<?xml version=\"1.0\"?><robot name=\"r\"><link name=\"a\"><o\x92ig\xd9\xd9\xd9", "invalid URDF");
   // complete UTF-8 in names is fine
   CHECK(load(robot("<link name=\"b\xc3\xa4se\"/>")).bodyName(0) == "b\xc3\xa4se");
+}
+
+TEST_CASE("random configurations stay finite for limits near the largest double", "[urdf][regression]") {
+  // found with the fuzz target's checks on a hand-made input: randomConfiguration computed a + (b − a) u, and
+  // b − a overflowed to infinity for limits of ±1e308, so q (and the kinematics) became infinite.
+  const Model<double> m = load(robot(link("a") + link("b") +
+                                     "<joint name=\"j\" type=\"prismatic\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"1 0 0\"/>"
+                                     "<limit lower=\"-1e308\" upper=\"1e308\" effort=\"1\" velocity=\"1\"/></joint>"));
+  std::mt19937 rng(7);
+  for (int k = 0; k < 100; ++k) {
+    const VectorX<double> q = randomConfiguration(m, rng);
+    REQUIRE(std::isfinite(q[0]));
+    CHECK(q[0] >= -1e308);
+    CHECK(q[0] <= 1e308);
+  }
 }

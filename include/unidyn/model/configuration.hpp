@@ -199,7 +199,8 @@ void randomConfiguration(const Model<S>& model, Rng& rng, const Eigen::MatrixBas
   auto uniform = [&](Index k, S fallback) {
     const S lo = model.lowerLimits()[k], hi = model.upperLimits()[k];
     const S a = detail::isFinite(lo) ? lo : -fallback, b = detail::isFinite(hi) ? hi : fallback;
-    return a + (b - a) * S(U(rng));
+    const S u = S(U(rng));
+    return (S(1) - u) * a + u * b;  // not a + (b − a) u: b − a overflows for limits near ±DBL_MAX
   };
   const S pi = S(M_PI);
   for (Index i = 0; i < model.bodies(); ++i) {
