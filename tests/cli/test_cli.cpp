@@ -253,7 +253,7 @@ UrdfFacts urdfFacts(const std::string& path) {
   for (const auto& [name, link] : m->links_)
     if (link->inertial) f.mass += link->inertial->mass;
   for (const auto& [name, j] : m->joints_) {
-    if (j->mimic) ++f.mimic;
+    if (j->mimic && j->type != urdf::Joint::FIXED) ++f.mimic;  // a mimic tag on a merged fixed joint is moot
     switch (j->type) {
       case urdf::Joint::FIXED: ++f.fixed; continue;
       case urdf::Joint::FLOATING: f.nq += 7; f.nv += 6; break;
@@ -366,7 +366,7 @@ TEST_CASE("cli: load errors print 'unidyn info: error:' with status 1", "[cli]")
   checkLoadError(kUrdfDir + "singular.urdf", "joint 'j1'");
   checkLoadError(kUrdfDir + "root_joint_clash.urdf", "duplicate joint name 'root_joint'");
   checkLoadError(kUrdfDir + "root_joint_clash.urdf", "duplicate joint name 'root_joint'", "free-floating");
-  checkLoadError(kUrdfDir, "invalid URDF");  // a directory
+  checkLoadError(kUrdfDir, "is a directory");
 
   const TempDir tmp;
   checkLoadError(tmp.file("empty.urdf", ""), "invalid URDF");
@@ -607,7 +607,7 @@ TEST_CASE("cli robots: talos reduced", "[.][robots][talos]") {
   CHECK(info.at("nv") == 38);
   CHECK(info.at("mass").get<double>() == Approx(90.272192).epsilon(1e-12));
   CHECK(info.at("merged_links").size() == 27);
-  CHECK(info.at("mimic").size() == 12);
+  CHECK(info.at("mimic").empty());  // its 12 mimic tags are all on fixed joints, which are merged
   checkAgainstUrdf(path);
   checkTables(path, "free-floating");
 }
