@@ -266,7 +266,7 @@ UrdfFacts urdfFacts(const std::string& path) {
 }
 
 /// `info --json` on a URDF, for every base mode, against what urdfdom reads from the file.
-void checkAgainstUrdf(const std::string& path) {
+[[maybe_unused]] void checkAgainstUrdf(const std::string& path) {  // used by the robot tests only
   const UrdfFacts facts = urdfFacts(path);
   const std::map<std::string, std::pair<int, int>> base_size{
       {"fixed", {0, 0}}, {"free-floating", {7, 6}}, {"free-flying", {7, 6}}, {"flexible", {7, 6}}, {"mobile", {3, 3}}};
@@ -313,7 +313,7 @@ void checkAgainstUrdf(const std::string& path) {
 }
 
 /// The table output of a robot: status 0, nothing on stderr, every joint named.
-void checkTables(const std::string& path, const std::string& base) {
+[[maybe_unused]] void checkTables(const std::string& path, const std::string& base) {  // used by the robot tests only
   const std::vector<std::string> args{"info", path, "--base", base};
   const Run r = unidyn(args);
   INFO(show(args, r));
