@@ -10,8 +10,6 @@ using S = double;
 using test::relErr;
 
 namespace {
-const BaseMode kModes[] = {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::FreeFlying,
-                           BaseMode::Flexible};
 std::vector<Force<S>> randomWrenches(test::RandomTree<S>& r, const Model<S>& m) {
   std::vector<Force<S>> f(m.bodies());
   for (auto& w : f) w = r.force();
@@ -20,7 +18,7 @@ std::vector<Force<S>> randomWrenches(test::RandomTree<S>& r, const Model<S>& m) 
 }  // namespace
 
 TEST_CASE("ABA inverts RNEA and CRBA is RNEA's Jacobian in the accelerations", "[dynamics]") {
-  for (BaseMode mode : kModes) {
+  for (BaseMode mode : test::kBaseModes) {
     for (bool gravity : {false, true}) {
       test::RandomTree<S> r(1000 + 2 * static_cast<int>(mode) + gravity);
       const Model<S> m = r.tree(mode, 16, 3, gravity);
@@ -72,7 +70,7 @@ TEST_CASE("CRBA equals the paper's block form [Mp Map; Map^T Ma]", "[dynamics][r
 }
 
 TEST_CASE("power balance: dE/dt equals the power of all applied forces", "[dynamics]") {
-  for (BaseMode mode : kModes) {
+  for (BaseMode mode : test::kBaseModes) {
     test::RandomTree<S> r(1200 + static_cast<int>(mode));
     const Model<S> m = r.tree(mode, 12, 2, /*gravity=*/true);
     Data<S> d(m);

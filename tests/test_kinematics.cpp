@@ -9,8 +9,6 @@ using S = double;
 using test::relErr;
 
 namespace {
-const BaseMode kModes[] = {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::FreeFlying,
-                           BaseMode::Flexible};
 
 Transform<S> framePose(const Model<S>& m, Data<S>& d, const VectorX<S>& q, Index f) {
   forwardKinematics(m, d, q);
@@ -33,7 +31,7 @@ FdTwist fdTwist(const Model<S>& m, Data<S>& d, const VectorX<S>& q, const Vector
 }  // namespace
 
 TEST_CASE("frame Jacobians match finite differences of forward kinematics", "[kinematics]") {
-  for (BaseMode mode : kModes) {
+  for (BaseMode mode : test::kBaseModes) {
     test::RandomTree<S> r(100 + static_cast<int>(mode));
     const Model<S> m = r.tree(mode, 18, 3);
     Data<S> d(m);
@@ -62,7 +60,7 @@ TEST_CASE("frame Jacobians match finite differences of forward kinematics", "[ki
 }
 
 TEST_CASE("twists, stacked end-effector Jacobians and accelerations are consistent", "[kinematics]") {
-  for (BaseMode mode : kModes) {
+  for (BaseMode mode : test::kBaseModes) {
     test::RandomTree<S> r(200 + static_cast<int>(mode));
     const Model<S> m = r.tree(mode, 16, 4);
     Data<S> d(m);
@@ -100,7 +98,7 @@ TEST_CASE("twists, stacked end-effector Jacobians and accelerations are consiste
 }
 
 TEST_CASE("the drift J-dot q-dot matches finite differences of J(q) q-dot", "[kinematics]") {
-  for (BaseMode mode : kModes) {
+  for (BaseMode mode : test::kBaseModes) {
     test::RandomTree<S> r(300 + static_cast<int>(mode));
     const Model<S> m = r.tree(mode, 15, 3);
     Data<S> d(m);

@@ -10,6 +10,10 @@
 
 namespace unidyn::test {
 
+/// Every base mode, for tests that sweep them.
+inline constexpr BaseMode kBaseModes[] = {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating,
+                                          BaseMode::FreeFlying, BaseMode::Flexible};
+
 template <typename S>
 struct RandomTree {
   std::mt19937 rng;
