@@ -1,7 +1,7 @@
-# The `unidyn` command-line tool (subcommands: info; later eval, bench, sim).
+# The `unidyn` command-line tool (subcommands: info, eval; later bench, sim).
 find_package(nlohmann_json 3 REQUIRED)
 # main.cpp dispatches; each subcommand is one file exporting a cli::Subcommand (cli.hpp)
-add_executable(unidyn_cli main.cpp info.cpp)
+add_executable(unidyn_cli main.cpp info.cpp eval.cpp)
 set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
 target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

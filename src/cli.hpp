@@ -1,18 +1,24 @@
 #pragma once
 // Shared pieces of the `unidyn` command-line tool: the subcommand interface, the usage error, a small argument
-// parser and the parsers of option values. Each subcommand lives in its own file (info.cpp, ...) and exports one
-// `Subcommand`; main.cpp dispatches to it.
+// parser, the parsers of option values and the URDF loading every subcommand does the same way. Each subcommand
+// lives in its own file (info.cpp, eval.cpp, ...) and exports one `Subcommand`; main.cpp dispatches to it.
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <map>
 #include <optional>
 #include <set>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "unidyn/io/urdf.hpp"
 #include "unidyn/model/model.hpp"
 
 namespace unidyn::cli {
@@ -40,23 +46,33 @@ struct Subcommand {
 };
 
 extern const Subcommand info_command;
+extern const Subcommand eval_command;
 
-/// An option a subcommand accepts: `--name` alone (a flag) or with a value (`--name VALUE`, `--name=VALUE`).
+/// An option a subcommand accepts: `--name` alone (a flag), with a value (`--name VALUE`, `--name=VALUE`), or
+/// with several (`--name V1 V2 V3`: `count` values, never in the `=` form, and read as values even if they look
+/// like options, so that `--gravity 0 0 -9.81` works).
 struct OptionSpec {
   std::string name;  // with the dashes: "--base"
   bool takes_value = false;
+  int count = 1;  // values per occurrence, when takes_value
 };
 
 /// The parsed command line of a subcommand.
 struct ParsedArgs {
   std::vector<std::string> positional;
   std::map<std::string, std::string> values;  // options with a value; the last occurrence wins
+  std::map<std::string, std::vector<std::string>> value_lists;  // options with several values; the last wins
   std::set<std::string> flags;                // flags given (repeating one changes nothing)
 
   bool has(const std::string& flag) const { return flags.count(flag) != 0; }
   std::optional<std::string> value(const std::string& option) const {
     const auto it = values.find(option);
     if (it == values.end()) return std::nullopt;
+    return it->second;
+  }
+  std::optional<std::vector<std::string>> valueList(const std::string& option) const {
+    const auto it = value_lists.find(option);
+    if (it == value_lists.end()) return std::nullopt;
     return it->second;
   }
 };
@@ -91,6 +107,13 @@ inline ParsedArgs parseArgs(const std::vector<std::string>& args, const std::vec
     if (!o->takes_value) {
       if (eq != std::string::npos) throw UsageError("option '" + name + "' takes no value");
       out.flags.insert(name);
+    } else if (o->count > 1) {
+      const size_t n = static_cast<size_t>(o->count);
+      if (eq != std::string::npos || k + n >= args.size())
+        throw UsageError("option '" + name + "' needs " + std::to_string(n) + " values, given as separate arguments");
+      out.value_lists[name].assign(args.begin() + static_cast<std::ptrdiff_t>(k + 1),
+                                   args.begin() + static_cast<std::ptrdiff_t>(k + 1 + n));
+      k += n;
     } else if (eq != std::string::npos) {
       out.values[name] = a.substr(eq + 1);
     } else {
@@ -124,6 +147,71 @@ inline BaseMode parseBaseMode(const std::string& text) {
     names += (names.empty() ? "" : ", ") + std::string(toString(m));
   }
   throw UsageError("bad --base value '" + text + "' (expected one of: " + names + ")");
+}
+
+/// The one positional argument of a subcommand that takes exactly one (`what`: "the URDF file").
+inline const std::string& onePositional(const ParsedArgs& p, const std::string& what) {
+  if (p.positional.empty()) throw UsageError("missing " + what + " argument");
+  if (p.positional.size() > 1) throw UsageError("unexpected argument '" + p.positional[1] + "'");
+  return p.positional[0];
+}
+
+/// A finite number given on the command line (`what` names it in the error: "--gravity value").
+inline double parseNumber(const std::string& text, const std::string& what) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(begin, &end);
+  const bool whole = !text.empty() && end == begin + text.size() && !std::isspace(static_cast<unsigned char>(text[0]));
+  if (!whole) throw UsageError("bad " + what + " '" + text + "' (expected a number)");
+  if (!std::isfinite(x) || (errno == ERANGE && std::abs(x) > 1.0))  // overflow; underflow to ~0 is fine
+    throw UsageError("bad " + what + " '" + text + "' (not a finite number)");
+  return x;
+}
+
+/// The closest of `names` to `name` by edit distance, if close enough to be a likely typo ("" if none).
+inline std::string closestName(const std::string& name, const std::vector<std::string>& names) {
+  const auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diag = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  size_t best_d = std::max<size_t>(2, name.size() / 3) + 1;  // a few typos, more for long names
+  for (const std::string& n : names) {
+    const size_t d = distance(name, n);
+    if (d < best_d) best_d = d, best = n;
+  }
+  return best;
+}
+
+// ---- the model -----------------------------------------------------------------------------------------------
+
+struct LoadedModel {
+  Model<double> model;
+  urdf::LoadReport report;
+};
+
+/// A URDF file as every subcommand loads it: the root link joined to the world by `base`, the warnings kept in
+/// the report (each subcommand decides where they go) rather than printed by the loader.
+inline LoadedModel loadUrdf(const std::string& path, BaseMode base,
+                            const Vector3<double>& gravity = Vector3<double>::Zero()) {
+  urdf::LoadOptions options;
+  options.base = base;
+  options.gravity = gravity;
+  options.warning = [](const std::string&) {};
+  urdf::LoadReport report;
+  Model<double> model = urdf::loadModel(path, options, &report);
+  return {std::move(model), std::move(report)};
 }
 
 // ---- output helpers ---------------------------------------------------------------------------------------

@@ -41,10 +41,8 @@ struct InfoArgs {
 
 InfoArgs parseInfoArgs(const std::vector<std::string>& args) {
   const ParsedArgs p = parseArgs(args, {{"--base", true}, {"--json", false}});
-  if (p.positional.empty()) throw UsageError("missing the URDF file argument");
-  if (p.positional.size() > 1) throw UsageError("unexpected argument '" + p.positional[1] + "'");
   InfoArgs a;
-  a.path = p.positional[0];
+  a.path = onePositional(p, "the URDF file");
   if (const auto base = p.value("--base")) a.base = parseBaseMode(*base);
   a.json = p.has("--json");
   return a;
@@ -52,19 +50,9 @@ InfoArgs parseInfoArgs(const std::vector<std::string>& args) {
 
 // ---- what both outputs share -------------------------------------------------------------------------------
 
-struct Loaded {
-  Model<double> model;
-  urdf::LoadReport report;
-};
+using Loaded = LoadedModel;  // the loader's warnings are in the report: both outputs list them
 
-Loaded load(const InfoArgs& args) {
-  urdf::LoadOptions options;
-  options.base = args.base;
-  options.warning = [](const std::string&) {};  // the report keeps them; both outputs list them
-  urdf::LoadReport report;
-  Model<double> model = urdf::loadModel(args.path, options, &report);
-  return {std::move(model), std::move(report)};
-}
+Loaded load(const InfoArgs& args) { return loadUrdf(args.path, args.base); }
 
 /// Orientation of frame B in A (the axes of B in A-coordinates) as URDF roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r).
 Vector3<double> rollPitchYaw(const Matrix3<double>& R) {
