@@ -73,6 +73,18 @@ if(UNIDYN_SANITIZE)
   target_link_options(unidyn_dev_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+# Pinocchio (optional): the cross-checks and the side-by-side benchmarks; the library never depends on it
+if(UNIDYN_IS_TOP_LEVEL)
+  include(cmake/UnidynPinocchio.cmake)
+endif()
+
+# the benchmark suite (Google Benchmark), used by bench/ and by `unidyn bench`
+option(UNIDYN_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${UNIDYN_IS_TOP_LEVEL})
+option(UNIDYN_BENCH_NATIVE "Compile the benchmarks and the unidyn tool with -O3 -march=native" ON)
+if(UNIDYN_BUILD_BENCHMARKS AND TARGET unidyn::urdf)
+  add_subdirectory(bench)
+endif()
+
 option(UNIDYN_BUILD_TOOLS "Build the unidyn command-line tool" ${UNIDYN_IS_TOP_LEVEL})
 if(UNIDYN_BUILD_TOOLS AND TARGET unidyn::urdf)
   add_subdirectory(src)

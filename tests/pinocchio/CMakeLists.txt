@@ -5,11 +5,7 @@
 # pinocchio_urdf: unidyn's URDF import against Pinocchio's compiled parser on example-robot-data's robots, in two
 #   processes (see below).
 #
-# UNIDYN_PINOCCHIO_PREFIX (top-level cache variable) points to an install prefix, e.g. the pin wheel's
-# .../site-packages/cmeel.prefix. It is appended to CMAKE_PREFIX_PATH in this directory only. The prefix also
-# carries its own urdfdom, Boost and coal, which Pinocchio's config looks up: a urdfdom the top level already
-# found is reused (its config is included once), and one it did not find stays not found (see below), so the
-# urdf component never switches to the wheel's copy. Boost and coal are used by nothing else here.
+# Pinocchio is found by the top level (cmake/UnidynPinocchio.cmake) from UNIDYN_PINOCCHIO_PREFIX.
 
 set(_unidyn_pin_skip_msg
     "SKIPPED: Pinocchio not found (set UNIDYN_PINOCCHIO_PREFIX to the pin wheel's cmeel.prefix)")
@@ -25,24 +21,6 @@ function(unidyn_pinocchio_skipped name msg)
   endif()
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
 endfunction()
-
-if(UNIDYN_PINOCCHIO_PREFIX)
-  list(APPEND CMAKE_PREFIX_PATH "${UNIDYN_PINOCCHIO_PREFIX}")
-endif()
-# Pinocchio's config looks Boost up with FindBoost, which warns that it does not know the wheel's Boost 1.90
-set(Boost_NO_WARN_NEW_VERSIONS ON)
-# Where the top level did not find urdfdom (or its dependencies), Pinocchio's config would cache the prefix's
-# copy and the next configure would give the urdf component that one: keep the top level's answer.
-set(_unidyn_pin_keep urdfdom_DIR urdfdom_headers_DIR console_bridge_DIR)
-foreach(_var IN LISTS _unidyn_pin_keep)
-  set(_unidyn_pin_had_${_var} "${${_var}}")
-endforeach()
-find_package(pinocchio CONFIG QUIET)
-foreach(_var IN LISTS _unidyn_pin_keep)
-  if(NOT _unidyn_pin_had_${_var} AND NOT "${${_var}}" STREQUAL "${_unidyn_pin_had_${_var}}")
-    set(${_var} "${_var}-NOTFOUND" CACHE PATH "" FORCE)
-  endif()
-endforeach()
 
 if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   message(STATUS "unidyn: Pinocchio ${pinocchio_VERSION} found (${pinocchio_DIR}): cross-checks enabled")

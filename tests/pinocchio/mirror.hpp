@@ -12,7 +12,9 @@
 //   spatial vectors   [ω; v] → [v; ω] (motions), [n; f] → [f; n] (forces)
 //   Transform X_AB    SE3(R = X.rotationMatrix(), p = X.r), the pose of B in A
 //   RigidInertia      Inertia(m, com(), inertiaAboutCom())
-//   revolute / prismatic / helical  JointModel{Revolute,Prismatic,Helical}Unaligned(axis[, pitch])
+//   revolute / prismatic  JointModel{RX,RY,RZ,PX,PY,PZ} for an axis along +x, +y, +z (as Pinocchio's URDF parser),
+//                     else JointModel{Revolute,Prismatic}Unaligned(axis)
+//   helical           JointModelHelicalUnaligned(axis, pitch)
 //   spherical         JointModelSpherical (q = quaternion x y z w, v = ω local: identical)
 //   planar            JointModelPlanar: q = (x, y, θ) → (x, y, cos θ, sin θ); v = (vx, vy, ω) identical
 //   free              JointModelFreeFlyer: q identical; v = [ω; v] → [v; ω]
@@ -102,8 +104,17 @@ inline void addScrewColumn(pinocchio::JointModelComposite& c, const Vector6<doub
 
 inline pinocchio::JointModel toPinocchio(const Joint<double>& j, const std::string& what) {
   switch (j.type) {
-    case JointType::Revolute: return pinocchio::JointModelRevoluteUnaligned(j.axis);
-    case JointType::Prismatic: return pinocchio::JointModelPrismaticUnaligned(j.axis);
+    // an axis along +x, +y or +z gets Pinocchio's aligned joint, as its URDF parser does (faster than unaligned)
+    case JointType::Revolute:
+      if (j.axis == Eigen::Vector3d::UnitX()) return pinocchio::JointModelRX();
+      if (j.axis == Eigen::Vector3d::UnitY()) return pinocchio::JointModelRY();
+      if (j.axis == Eigen::Vector3d::UnitZ()) return pinocchio::JointModelRZ();
+      return pinocchio::JointModelRevoluteUnaligned(j.axis);
+    case JointType::Prismatic:
+      if (j.axis == Eigen::Vector3d::UnitX()) return pinocchio::JointModelPX();
+      if (j.axis == Eigen::Vector3d::UnitY()) return pinocchio::JointModelPY();
+      if (j.axis == Eigen::Vector3d::UnitZ()) return pinocchio::JointModelPZ();
+      return pinocchio::JointModelPrismaticUnaligned(j.axis);
     case JointType::Helical: return pinocchio::JointModelHelicalUnaligned(j.axis, j.pitch);
     case JointType::Spherical: return pinocchio::JointModelSpherical();
     case JointType::Planar: return pinocchio::JointModelPlanar();

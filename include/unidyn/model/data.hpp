@@ -2,6 +2,8 @@
 /// Data: the workspace of every algorithm. Made once per model (this allocates); after that no
 /// algorithm call allocates on the heap. Quantities are in body coordinates unless the name says world.
 
+#include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include "unidyn/model/model.hpp"
@@ -77,6 +79,15 @@ struct Data {
   // centre of mass (world)
   Vector3<S> com = Vector3<S>::Zero();
   S mass = S(0);
+
+  /// Memory held: the struct and every buffer it owns (capacities, not sizes).
+  std::size_t bytes() const {
+    auto vec = [](const auto& x) { return x.capacity() * sizeof(typename std::decay_t<decltype(x)>::value_type); };
+    auto mat = [](const auto& x) { return static_cast<std::size_t>(x.size()) * sizeof(S); };
+    return sizeof(*this) + vec(X_J) + vec(X_up) + vec(X_world) + vec(V) + vec(a) + vec(A) + vec(X_world_frame) +
+           mat(J) + mat(J_ee) + mat(V_ee) + mat(drift_ee) + vec(A_g) + vec(f) + vec(reaction) + mat(tau) + vec(Ic) +
+           mat(M) + vec(Ia) + vec(pA) + vec(U) + vec(Dinv) + vec(u) + vec(c) + mat(qdd) + mat(tau_passive);
+  }
 };
 
 }  // namespace unidyn

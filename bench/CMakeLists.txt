@@ -1,0 +1,57 @@
+# Benchmarks: Google Benchmark (Debian: libbenchmark-dev), unidyn side by side with Pinocchio when the top level
+# found it (UNIDYN_PINOCCHIO_PREFIX). The suite is a static library used by `unidyn_benchmarks` (here) and by
+# `unidyn bench` (src/).
+#
+# Flags: -O3 -march=native (UNIDYN_BENCH_NATIVE) for the suite, both libraries' algorithms alike (Pinocchio is used
+# header-only, so its algorithms compile with the same flags), and for every executable that links the suite: one
+# program must not mix translation units built for different vector widths (Eigen's alignment would differ).
+find_package(benchmark QUIET)
+find_package(nlohmann_json 3 QUIET)
+if(NOT TARGET benchmark::benchmark OR NOT TARGET nlohmann_json::nlohmann_json)
+  message(STATUS "unidyn: Google Benchmark or nlohmann_json not found: benchmarks and `unidyn bench` disabled")
+  return()
+endif()
+
+set(UNIDYN_BENCH_COMPILE_OPTIONS "")
+if(UNIDYN_BENCH_NATIVE AND NOT UNIDYN_SANITIZE)
+  # GCC 12 warns about its own AVX-512 intrinsics (_mm512_undefined_* in avx512fintrin.h) once Eigen inlines them
+  set(UNIDYN_BENCH_COMPILE_OPTIONS -O3 -march=native -Wno-maybe-uninitialized)
+endif()
+set(UNIDYN_BENCH_COMPILE_OPTIONS "${UNIDYN_BENCH_COMPILE_OPTIONS}" PARENT_SCOPE)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _unidyn_bt)
+string(JOIN " " _unidyn_bench_flags ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_unidyn_bt}} ${UNIDYN_BENCH_COMPILE_OPTIONS})
+
+set(_unidyn_bench_sources suite.cpp models.cpp alloc_counter.cpp)
+add_library(unidyn_bench_suite STATIC ${_unidyn_bench_sources})
+target_include_directories(unidyn_bench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(unidyn_bench_suite PUBLIC unidyn::unidyn benchmark::benchmark
+                                         PRIVATE unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
+target_compile_options(unidyn_bench_suite PUBLIC ${UNIDYN_BENCH_COMPILE_OPTIONS})
+target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_FLAGS="${_unidyn_bench_flags}")
+if(NOT UNIDYN_SANITIZE)
+  # the sanitizers replace malloc themselves; elsewhere the suite counts allocations at malloc
+  target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_COUNT_ALLOCATIONS)
+endif()
+
+# Pinocchio's side in its own translation unit: its include directory also holds the wheel's console_bridge,
+# which models.cpp (Debian's urdfdom) must not see
+if(UNIDYN_PINOCCHIO_FOUND)
+  add_library(unidyn_bench_pinocchio OBJECT pinocchio.cpp)
+  target_include_directories(unidyn_bench_pinocchio PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(unidyn_bench_pinocchio PRIVATE unidyn::unidyn benchmark::benchmark
+                                               pinocchio::pinocchio_headers unidyn_dev_flags)
+  # GCC 12 with AVX-512 reports Eigen's masked 6-vector loads inside Pinocchio's joint code as out of bounds
+  # (false positives in a third-party header; our own code is kept free of them)
+  target_compile_options(unidyn_bench_pinocchio PRIVATE ${UNIDYN_BENCH_COMPILE_OPTIONS}
+                                                $<$<BOOL:${UNIDYN_BENCH_COMPILE_OPTIONS}>:-Wno-array-bounds -Wno-stringop-overread>)
+  target_sources(unidyn_bench_suite PRIVATE $<TARGET_OBJECTS:unidyn_bench_pinocchio>)
+  set(_unidyn_robots "${UNIDYN_PINOCCHIO_ROOT}/share/example-robot-data/robots")
+  if(EXISTS "${_unidyn_robots}")
+    target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_ROBOTS_DIR="${_unidyn_robots}")
+  endif()
+else()
+  target_sources(unidyn_bench_suite PRIVATE no_pinocchio.cpp)
+endif()
+
+add_executable(unidyn_benchmarks main.cpp)
+target_link_libraries(unidyn_benchmarks PRIVATE unidyn_bench_suite unidyn_dev_flags)

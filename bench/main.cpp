@@ -1,0 +1,47 @@
+// `unidyn_benchmarks`: the model set (Panda fixed; space robots with 1, 2, 4, 8 arms, Baxter and Talos
+// free-floating), ABA, RNEA and CRBA of unidyn and Pinocchio side by side, then a table of medians and ratios.
+//
+// Google Benchmark's own flags work (--benchmark_filter, --benchmark_repetitions, --benchmark_min_time,
+// --benchmark_out=FILE --benchmark_out_format=json). Ratios use medians when repetitions were asked for
+// (e.g. --benchmark_repetitions=5). UNIDYN_BENCH_JSON=FILE also writes the table as JSON.
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+#include "suite.hpp"
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
+  using namespace unidyn::bench;
+  std::vector<std::string> missing;
+  const std::vector<BenchModel> models = standardModels(&missing);
+  for (const std::string& m : missing) std::cerr << "unidyn_benchmarks: left out: " << m << "\n";
+  registerBenchmarks(models, Options{});
+
+  benchmark::ConsoleReporter console;
+  Collector collector(&console);
+  benchmark::RunSpecifiedBenchmarks(&collector);
+  const std::vector<Row> rows = collector.rows(models);
+
+  std::cout << "\n" << formatTable(rows);
+  std::cout << "flags: " << buildFlags() << "\n";
+  std::cout << "Pinocchio: " << (pinocchioAvailable() ? pinocchioVersion() : std::string("not built in")) << "\n";
+  // linear scaling: ABA's ns per DoF over the space robots
+  double lo = INFINITY, hi = 0, sum = 0;
+  int n = 0;
+  for (const Row& r : rows) {
+    if (r.algorithm != "ABA" || r.model.rfind("space_robot_", 0) != 0) continue;
+    const double per = r.unidyn_ns / static_cast<double>(r.nv);
+    lo = std::min(lo, per), hi = std::max(hi, per), sum += per, ++n;
+  }
+  if (n > 1) {
+    const double mean = sum / n;
+    std::cout << "ABA ns/DoF over the space robots: " << lo << " to " << hi << " (" << 100 * (lo / mean - 1) << "% to +"
+              << 100 * (hi / mean - 1) << "% of the mean)\n";
+  }
+  if (const char* path = std::getenv("UNIDYN_BENCH_JSON")) std::ofstream(path) << formatJson(rows, buildFlags());
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,235 @@
+// unidyn's side of the suite, the collector and the report formats.
+
+#include "suite.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "unidyn/algorithm/aba.hpp"
+#include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/rnea.hpp"
+#include "unidyn/model/configuration.hpp"
+
+namespace unidyn::bench {
+
+const std::vector<Algorithm>& allAlgorithms() {
+  static const std::vector<Algorithm> all{Algorithm::ABA, Algorithm::RNEA, Algorithm::CRBA};
+  return all;
+}
+
+const char* toString(Algorithm a) {
+  switch (a) {
+    case Algorithm::ABA: return "ABA";
+    case Algorithm::RNEA: return "RNEA";
+    case Algorithm::CRBA: return "CRBA";
+  }
+  return "?";
+}
+
+Algorithm parseAlgorithm(const std::string& name) {
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (Algorithm a : allAlgorithms()) {
+    std::string n = toString(a);
+    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (lower == n) return a;
+  }
+  throw std::invalid_argument("unknown algorithm '" + name + "' (expected aba, rnea or crba)");
+}
+
+States randomStates(const Model<double>& model, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  States s;
+  Data<double> data(model);
+  for (int k = 0; k < count; ++k) {
+    s.q.push_back(randomConfiguration(model, rng));
+    s.v.push_back(VectorX<double>::NullaryExpr(model.nv(), [&] { return U(rng); }));
+    s.qdd.push_back(VectorX<double>::NullaryExpr(model.nv(), [&] { return U(rng); }));
+    s.tau.push_back(rnea(model, data, s.q.back(), s.v.back(), s.qdd.back()));
+  }
+  return s;
+}
+
+void configure(benchmark::internal::Benchmark* b, const Options& options) {
+  b->Unit(benchmark::kNanosecond);
+  if (options.min_time > 0) b->MinTime(options.min_time);
+  if (options.repetitions > 0) b->Repetitions(options.repetitions)->ReportAggregatesOnly(true);
+}
+
+namespace {
+
+// Times `call(k)` over the states, cycling; reports allocations per call, nv and the workspace size.
+template <typename Call>
+void timeLoop(benchmark::State& st, size_t states, Index nv, std::size_t bytes, Call&& call) {
+  size_t k = 0;
+  const std::int64_t before = allocationCount();
+  for (auto _ : st) {
+    call(k);
+    benchmark::ClobberMemory();
+    if (++k == states) k = 0;
+  }
+  const std::int64_t after = allocationCount();
+  st.counters["allocs"] = before < 0 ? -1.0 : static_cast<double>(after - before) / static_cast<double>(st.iterations());
+  st.counters["nv"] = static_cast<double>(nv);
+  st.counters["data_bytes"] = static_cast<double>(bytes);
+}
+
+void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& states, Algorithm a,
+                    const Options& options) {
+  const std::string name = std::string(toString(a)) + "/" + bm.name + "/unidyn";
+  const auto model = bm.model;
+  benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(name.c_str(), [model, states, a](benchmark::State& st) {
+    const Model<double>& m = *model;
+    Data<double> data(m);
+    const States& s = *states;
+    switch (a) {
+      case Algorithm::ABA:
+        timeLoop(st, s.q.size(), m.nv(), data.bytes(), [&](size_t k) {
+          benchmark::DoNotOptimize(aba(m, data, s.q[k], s.v[k], s.tau[k]).data());
+        });
+        break;
+      case Algorithm::RNEA:
+        timeLoop(st, s.q.size(), m.nv(), data.bytes(), [&](size_t k) {
+          benchmark::DoNotOptimize(rnea(m, data, s.q[k], s.v[k], s.qdd[k]).data());
+        });
+        break;
+      case Algorithm::CRBA:
+        timeLoop(st, s.q.size(), m.nv(), data.bytes(),
+                 [&](size_t k) { benchmark::DoNotOptimize(crba(m, data, s.q[k]).data()); });
+        break;
+    }
+  });
+  configure(b, options);
+}
+
+}  // namespace
+
+void registerBenchmarks(const std::vector<BenchModel>& models, const Options& options) {
+  const bool with_pinocchio = options.pinocchio && pinocchioAvailable();
+  for (const BenchModel& bm : models) {
+    const auto states = std::make_shared<const States>(randomStates(*bm.model, options.states, options.seed));
+    for (Algorithm a : options.algorithms) {
+      // side by side, so both see the same moment of a noisy machine
+      registerUnidyn(bm, states, a, options);
+      if (with_pinocchio) registerPinocchio(bm, *states, a, options);
+    }
+  }
+}
+
+std::size_t dataBytes(const Data<double>& data) { return data.bytes(); }
+
+// ---- collecting ------------------------------------------------------------------------------------------------
+
+bool Collector::ReportContext(const Context& context) { return forward_ ? forward_->ReportContext(context) : true; }
+
+void Collector::ReportRuns(const std::vector<Run>& runs) {
+  for (const Run& r : runs) {
+    if (r.error_occurred) continue;
+    const bool is_median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+    if (r.run_type == Run::RT_Aggregate && !is_median) continue;
+    Sample& s = samples_[r.run_name.function_name];
+    if (s.median && !is_median) continue;  // a median beats single runs
+    s.median = is_median;
+    s.ns = r.GetAdjustedCPUTime();  // ns (configure() sets the unit); CPU time: preemption by other jobs left out
+    const auto it = r.counters.find("allocs");
+    s.allocs = it == r.counters.end() ? -1.0 : it->second.value;
+  }
+  if (forward_) forward_->ReportRuns(runs);
+}
+
+void Collector::Finalize() {
+  if (forward_) forward_->Finalize();
+}
+
+std::vector<Row> Collector::rows(const std::vector<BenchModel>& models) const {
+  std::vector<Row> out;
+  for (const BenchModel& bm : models) {
+    const Data<double> data(*bm.model);
+    for (Algorithm a : allAlgorithms()) {
+      const std::string prefix = std::string(toString(a)) + "/" + bm.name + "/";
+      const auto u = samples_.find(prefix + "unidyn");
+      if (u == samples_.end()) continue;
+      Row row;
+      row.model = bm.name;
+      row.algorithm = toString(a);
+      row.nv = bm.model->nv();
+      row.data_bytes = data.bytes();
+      row.unidyn_ns = u->second.ns;
+      row.unidyn_allocs = u->second.allocs;
+      for (const char* variant : {"pinocchio", "pinocchio_world"}) {
+        const auto p = samples_.find(prefix + variant);
+        if (p == samples_.end()) continue;
+        if (row.pinocchio_ns < 0 || p->second.ns < row.pinocchio_ns) {
+          row.pinocchio_ns = p->second.ns;
+          row.pinocchio_allocs = p->second.allocs;
+          row.pinocchio_variant = std::string(variant) == "pinocchio" ? "LOCAL" : "WORLD";
+        }
+      }
+      out.push_back(row);
+    }
+  }
+  return out;
+}
+
+// ---- formats ---------------------------------------------------------------------------------------------------
+
+std::string formatTable(const std::vector<Row>& rows) {
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-20s %4s %-5s %11s %8s %13s %7s %7s %10s\n", "model", "nv", "algo", "unidyn ns",
+                "ns/DoF", "Pinocchio ns", "ratio", "allocs", "Data B");
+  os << line;
+  for (const Row& r : rows) {
+    char pin[32] = "-", ratio[16] = "-", allocs[16] = "n/a";
+    if (r.pinocchio_ns > 0) std::snprintf(pin, sizeof pin, "%.0f", r.pinocchio_ns);
+    if (r.ratio() > 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.ratio());
+    if (r.unidyn_allocs >= 0) std::snprintf(allocs, sizeof allocs, "%.0f", r.unidyn_allocs);
+    std::snprintf(line, sizeof line, "%-20s %4ld %-5s %11.0f %8.1f %13s %7s %7s %10zu\n", r.model.c_str(),
+                  static_cast<long>(r.nv), r.algorithm.c_str(), r.unidyn_ns,
+                  r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)), pin, ratio, allocs, r.data_bytes);
+    os << line;
+  }
+  return os.str();
+}
+
+std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
+  nlohmann::json j;
+  j["flags"] = flags;
+  j["pinocchio"] = pinocchioAvailable() ? nlohmann::json(pinocchioVersion()) : nlohmann::json(nullptr);
+  j["time"] = "median CPU time per call, ns";
+  nlohmann::json list = nlohmann::json::array();
+  auto num = [](double x) { return x < 0 ? nlohmann::json(nullptr) : nlohmann::json(x); };
+  for (const Row& r : rows) {
+    list.push_back({{"model", r.model},
+                    {"algorithm", r.algorithm},
+                    {"nv", r.nv},
+                    {"data_bytes", r.data_bytes},
+                    {"unidyn_ns", num(r.unidyn_ns)},
+                    {"ns_per_dof", num(r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)))},
+                    {"pinocchio_ns", num(r.pinocchio_ns)},
+                    {"pinocchio_convention", r.pinocchio_variant.empty() ? nlohmann::json(nullptr)
+                                                                         : nlohmann::json(r.pinocchio_variant)},
+                    {"ratio", num(r.ratio())},
+                    {"unidyn_allocs_per_call", num(r.unidyn_allocs)},
+                    {"pinocchio_allocs_per_call", num(r.pinocchio_allocs)}});
+  }
+  j["results"] = list;
+  return j.dump(2) + "\n";
+}
+
+std::string buildFlags() {
+#ifdef UNIDYN_BENCH_FLAGS
+  return UNIDYN_BENCH_FLAGS;
+#else
+  return "";
+#endif
+}
+
+}  // namespace unidyn::bench

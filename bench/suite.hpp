@@ -1,0 +1,119 @@
+#pragma once
+// The benchmark suite shared by `unidyn_benchmarks` (bench/main.cpp) and `unidyn bench` (src/bench.cpp): the
+// models, the algorithms, their registration with Google Benchmark (unidyn and, when built with it, Pinocchio on
+// the identical model in the same run) and a reporter that collects the medians into ratio rows.
+//
+// Split in translation units by dependency: models.cpp needs unidyn::urdf (Debian's urdfdom), pinocchio.cpp needs
+// Pinocchio's headers (whose prefix also carries another urdfdom and console_bridge): they never meet in one file.
+
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "unidyn/model/data.hpp"
+
+namespace unidyn::bench {
+
+struct BenchModel {
+  std::string name;    // "panda", "space_robot_2arms", or the URDF file's stem
+  std::string source;  // "built-in" or the URDF path
+  BaseMode base = BaseMode::Fixed;
+  std::shared_ptr<const Model<double>> model;
+};
+
+/// Where example-robot-data's robots are: $UNIDYN_ROBOTS_DIR, else the Pinocchio prefix found at configure time
+/// (empty when neither).
+std::string robotsDirectory();
+
+/// `what`: a built-in name (space_robot_1arm … space_robot_8arms, or space1 … space8), a robot of
+/// example-robot-data (panda, baxter, talos: talos_reduced), or a path to a URDF file. Throws with a clear
+/// message when the robot or its directory is missing.
+BenchModel loadBenchModel(const std::string& what, BaseMode base);
+
+/// The model set: Panda fixed, the space robots with 1, 2, 4, 8 arms free-floating, Baxter and Talos
+/// free-floating. Robots whose URDF is not found are left out and named in `missing`.
+std::vector<BenchModel> standardModels(std::vector<std::string>* missing = nullptr);
+
+enum class Algorithm { ABA, RNEA, CRBA };
+const std::vector<Algorithm>& allAlgorithms();
+const char* toString(Algorithm a);
+Algorithm parseAlgorithm(const std::string& name);  // "aba", "rnea", "crba" (any case); throws otherwise
+
+struct Options {
+  std::vector<Algorithm> algorithms = allAlgorithms();
+  bool pinocchio = true;      // also Pinocchio, when built with it
+  int states = 100;           // random states cycled through (uniform within limits, velocities in [−1, 1])
+  double min_time = 0.0;      // seconds per repetition; 0: Google Benchmark's default (or --benchmark_min_time)
+  int repetitions = 0;        // 0: Google Benchmark's default (or --benchmark_repetitions)
+  unsigned seed = 20261213u;
+};
+
+/// The states a benchmark cycles through: random q within limits, v and q̈ uniform in [−1, 1], τ = RNEA(q, v, q̈)
+/// (so ABA sees consistent torques).
+struct States {
+  std::vector<VectorX<double>> q, v, qdd, tau;
+};
+States randomStates(const Model<double>& model, int count, unsigned seed);
+
+/// Applies the options' time and repetition settings (and nanoseconds) to a registered benchmark.
+void configure(benchmark::internal::Benchmark* b, const Options& options);
+
+/// Registers one benchmark per (model, algorithm, library), named "ALGO/model/library". Pinocchio's CRBA and ABA
+/// are registered in both of its conventions (library "pinocchio" = LOCAL, "pinocchio_world" = WORLD); ratios use
+/// the faster of the two.
+void registerBenchmarks(const std::vector<BenchModel>& models, const Options& options);
+
+/// Pinocchio's side (pinocchio.cpp); false when the build has no Pinocchio.
+bool pinocchioAvailable();
+std::string pinocchioVersion();
+void registerPinocchio(const BenchModel& model, const States& states, Algorithm a, const Options& options);
+
+/// Heap allocations made by this process so far (malloc counted at the source, alloc_counter.cpp), or −1 when
+/// the build cannot count them (sanitizers own malloc there).
+std::int64_t allocationCount();
+
+/// Bytes held by a Data: the struct and every buffer it owns.
+std::size_t dataBytes(const Data<double>& data);
+
+/// One line of the result table.
+struct Row {
+  std::string model, algorithm;
+  Index nv = 0;
+  std::size_t data_bytes = 0;
+  double unidyn_ns = -1, pinocchio_ns = -1;   // medians (or means when a single repetition ran); −1 = not run
+  std::string pinocchio_variant;              // which Pinocchio convention gave pinocchio_ns
+  double unidyn_allocs = -1, pinocchio_allocs = -1;  // heap allocations per call
+  double ratio() const { return unidyn_ns > 0 && pinocchio_ns > 0 ? unidyn_ns / pinocchio_ns : -1; }
+};
+
+/// Collects every run (forwarding to another reporter, or to none) and makes the rows.
+class Collector : public benchmark::BenchmarkReporter {
+ public:
+  explicit Collector(benchmark::BenchmarkReporter* forward = nullptr) : forward_(forward) {}
+  bool ReportContext(const Context& context) override;
+  void ReportRuns(const std::vector<Run>& runs) override;
+  void Finalize() override;
+  std::vector<Row> rows(const std::vector<BenchModel>& models) const;
+
+ private:
+  struct Sample {
+    double ns = -1;
+    double allocs = -1;
+    bool median = false;
+  };
+  benchmark::BenchmarkReporter* forward_;
+  std::map<std::string, Sample> samples_;  // by benchmark name (without the aggregate suffix)
+};
+
+/// The rows as a fixed-width text table, and as a JSON document (for scripts).
+std::string formatTable(const std::vector<Row>& rows);
+std::string formatJson(const std::vector<Row>& rows, const std::string& flags);
+
+/// The compiler flags the suite was built with ("-O3 -march=native …"), for reports.
+std::string buildFlags();
+
+}  // namespace unidyn::bench
