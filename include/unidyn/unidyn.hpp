@@ -12,6 +12,7 @@
 #include "unidyn/model/configuration.hpp"
 #include "unidyn/model/builder.hpp"
 #include "unidyn/model/data.hpp"
+#include "unidyn/model/partition.hpp"
 #include "unidyn/algorithm/kinematics.hpp"
 #include "unidyn/algorithm/jacobian.hpp"
 #include "unidyn/algorithm/rnea.hpp"
@@ -19,6 +20,7 @@
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/passive.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 
 #define UNIDYN_VERSION_MAJOR 0
 #define UNIDYN_VERSION_MINOR 1
