@@ -138,3 +138,42 @@ TEST_CASE("dynamics calls do not allocate", "[allocation]") {
           }) == 0);
   }
 }
+
+TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
+  for (BaseMode mode : {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::Flexible}) {
+    test::RandomTree<S> r(950 + static_cast<int>(mode));
+    const Model<S> m = r.tree(mode, 20, 4, /*gravity=*/true);
+    // the default partition, and one with passive joint DoFs (Mp larger than the base's)
+    std::vector<Index> passive;
+    for (Index k = 0; k < m.baseDofs(); ++k) passive.push_back(k);
+    for (Index k = m.baseDofs() + 1; k < m.nv(); k += 4) passive.push_back(k);
+    for (const Partition<S>& P : {Partition<S>(m), Partition<S>(m, passive)}) {
+      Data<S> d(m);
+      ReducedWorkspace<S> ws(m, P);
+      const VectorX<S> q = r.config(m), v = r.velocity(m);
+      VectorX<S> ta(P.na()), tp(P.np()), fe(6 * ws.m), h(P.np());
+      ta.setConstant(0.5);
+      tp.setConstant(-0.2);
+      fe.setConstant(0.1);
+      h.setConstant(0.3);
+      MatrixX<S> Jf(6, P.na());
+      const Index f = m.endEffectors().front();
+      INFO("base mode " << toString(mode) << ", np = " << P.np());
+      CHECK(allocations([&] { reducedInertia(m, d, ws, q); }) == 0);
+      CHECK(allocations([&] { reducedInertia(m, d, ws, q, ReferenceFrame::WorldAligned); }) == 0);
+      CHECK(allocations([&] { reducedBias(m, d, ws, q, v); }) == 0);
+      CHECK(allocations([&] { reducedOperators(m, d, ws, q, v); }) == 0);
+      CHECK(allocations([&] { reducedForwardDynamics(ws, ta, tp, fe); }) == 0);
+      CHECK(allocations([&] { reducedForwardDynamics(ws, ta, tp); }) == 0);
+      CHECK(allocations([&] { reducedInverseDynamics(ws, ta, tp, fe); }) == 0);
+      CHECK(allocations([&] { reducedInverseDynamics(ws, ta, tp); }) == 0);
+      CHECK(allocations([&] { reducedPassiveForces(ws, tp, ta, fe); }) == 0);
+      CHECK(allocations([&] { passiveVelocityFromMomentum(ws, h, ta); }) == 0);
+      CHECK(allocations([&] { frameTwistsFromMomentum(ws, ta, h); }) == 0);
+      CHECK(allocations([&] { generalizedJacobian(m, d, ws, f, ReferenceFrame::Local, Jf); }) == 0);
+      CHECK(allocations([&] { (void)reactionNullSpace(ws); }) == 0);
+      CHECK(allocations([&] { (void)inverseReducedInertia(ws); }) == 0);
+      CHECK(allocations([&] { (void)operationalSpaceInverseInertia(ws); }) == 0);
+    }
+  }
+}

@@ -189,7 +189,7 @@ void reducedInertia(const Model<S>& model, Data<S>& data, ReducedWorkspace<S>& w
     // its own diagonal entry) rather than a negative one, so LLT alone does not see it.
     Index dependent = -1;
     if (ws.Mp_llt.info() == Eigen::Success) {
-      const auto L = ws.Mp_llt.matrixLLT();
+      const MatrixX<S>& L = ws.Mp_llt.matrixLLT();
       for (Index k = 0; k < ws.np && dependent < 0; ++k)
         if (!(L(k, k) * L(k, k) > S(1e-12) * ws.Mp(k, k))) dependent = k;
     } else {
