@@ -239,7 +239,7 @@ State readState(const std::string& path, const Model<double>& model) {
       std::ostringstream m;
       m.precision(17);
       m << "q[" << at << ".." << at + 3 << "] (joint '" << model.jointName(i) << "', quaternion x y z w): not unit "
-        << "length (norm " << norm << "; accepted within " << kQuaternionTolerance << " of 1)";
+        << "length (norm " << norm << "; accepted within " << formatNumber(kQuaternionTolerance) << " of 1)";
       stateError(path, m.str());
     }
     s.q.segment<4>(at) /= norm;

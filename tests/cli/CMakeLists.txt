@@ -3,6 +3,12 @@
 #   cli                    exit statuses and streams of every error case; `info` on the URDFs in urdf/ (exact values)
 #   cli_robot_<name>       `info` on example-robot-data's robots (panda, baxter, talos, ur5), checked against the
 #                          URDF as urdfdom reads it; registered only when UNIDYN_PINOCCHIO_PREFIX holds them
+#   eval                   `eval`: every error case (status, stream, message), and on models/space_robot_2arms.urdf
+#                          the output against the library called in the test process and against invariants
+#                          (M symmetric positive definite, M qdd + nle = tau, T = v^T M v / 2, momentum, Jacobians
+#                          by finite differences of eval's own placements)
+#   eval_robot_<name>      the same on example-robot-data's robots (as cli_robot_<name>), and when Pinocchio's
+#                          URDF reference tool is built (tests/pinocchio), against Pinocchio too
 
 find_package(nlohmann_json 3 REQUIRED)  # imported targets are per directory: src/'s is not visible here
 add_executable(test_cli test_cli.cpp)
@@ -13,6 +19,14 @@ target_compile_definitions(test_cli PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli
                                             UNIDYN_CLI_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(test_cli unidyn_cli)  # building the test builds the binary it runs
 add_test(NAME cli COMMAND test_cli)
+
+add_executable(test_eval test_eval.cpp)
+target_link_libraries(test_eval PRIVATE unidyn::unidyn unidyn::urdf unidyn_catch_main unidyn_dev_flags
+                                        nlohmann_json::nlohmann_json)
+target_compile_definitions(test_eval PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>"
+                                             UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_eval unidyn_cli)
+add_test(NAME eval COMMAND test_eval)
 
 # example-robot-data, as shipped in the pin wheel's prefix
 set(_unidyn_cli_robots "${UNIDYN_PINOCCHIO_PREFIX}/share/example-robot-data/robots")
@@ -29,6 +43,7 @@ if(UNIDYN_PINOCCHIO_PREFIX)
     if(EXISTS "${_unidyn_cli_robots}/${_file}")
       list(APPEND _unidyn_cli_found ${_name})
       add_test(NAME cli_robot_${_name} COMMAND test_cli "[${_name}]")
+      add_test(NAME eval_robot_${_name} COMMAND test_eval "[${_name}]")
     else()
       list(APPEND _unidyn_cli_missing ${_file})
     endif()
@@ -36,6 +51,16 @@ if(UNIDYN_PINOCCHIO_PREFIX)
 endif()
 if(_unidyn_cli_found)
   target_compile_definitions(test_cli PRIVATE UNIDYN_CLI_ROBOTS_DIR="${_unidyn_cli_robots}")
+  target_compile_definitions(test_eval PRIVATE UNIDYN_CLI_ROBOTS_DIR="${_unidyn_cli_robots}")
+  # Pinocchio's answers, from the reference tool of tests/pinocchio (its own process: it links the wheel's
+  # urdfdom, this test Debian's); only the command it runs gets the wheel's library directories
+  if(TARGET pinocchio_urdf_reference)
+    target_compile_definitions(test_eval PRIVATE
+      UNIDYN_PIN_REFERENCE="$<TARGET_FILE:pinocchio_urdf_reference>"
+      UNIDYN_PIN_LIBRARY_PATH="${UNIDYN_PINOCCHIO_PREFIX}/lib:${UNIDYN_PINOCCHIO_PREFIX}/lib64")
+    add_dependencies(test_eval pinocchio_urdf_reference)
+    message(STATUS "unidyn: eval tests on example-robot-data also against Pinocchio's URDF reference tool")
+  endif()
   list(JOIN _unidyn_cli_found ", " _list)
   message(STATUS "unidyn: CLI tests on example-robot-data: ${_list}")
 endif()

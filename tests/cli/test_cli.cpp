@@ -4,9 +4,6 @@
 //
 // Compile definitions: UNIDYN_CLI (the binary), UNIDYN_CLI_TEST_DIR (tests/cli), and UNIDYN_CLI_ROBOTS_DIR
 // (example-robot-data's robots/) when configured.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -23,90 +20,23 @@
 #include <urdf_parser/urdf_parser.h>
 #include <vector>
 
+#include "run.hpp"
+
 using nlohmann::json;
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
 
 namespace {
 
-namespace fs = std::filesystem;
+using namespace unidyn_cli_test;
 
 const std::string kUrdfDir = std::string(UNIDYN_CLI_TEST_DIR) + "/urdf/";
-
-// ---- running the binary ------------------------------------------------------------------------------------
-
-struct Run {
-  int status = -1;  // exit status; 128 + signal if it was killed
-  std::string out, err;
-};
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-/// A scratch directory, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "unidyn-cli-XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name, const std::string& contents) const {
-    const std::string p = (path_ / name).string();
-    std::ofstream(p, std::ios::binary) << contents;
-    return p;
-  }
-  std::string path() const { return path_.string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Runs `unidyn args...` with stdout and stderr captured separately.
-Run unidyn(const std::vector<std::string>& args) {
-  const TempDir tmp;
-  const std::string err_path = tmp.path() + "/stderr";
-  std::string cmd = shellQuote(UNIDYN_CLI);
-  for (const std::string& a : args) cmd += " " + shellQuote(a);
-  cmd += " 2>" + shellQuote(err_path) + " </dev/null";
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p != nullptr);
-  char buf[4096];
-  for (size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int ws = pclose(p);
-  r.status = WIFEXITED(ws) ? WEXITSTATUS(ws) : WIFSIGNALED(ws) ? 128 + WTERMSIG(ws) : -1;
-  r.err = readFile(err_path);
-  return r;
-}
-
-std::string show(const std::vector<std::string>& args, const Run& r) {
-  std::string s = "unidyn";
-  for (const std::string& a : args) s += " " + a;
-  return s + "\n  status " + std::to_string(r.status) + "\n  stdout: " + r.out.substr(0, 2000) + "\n  stderr: " + r.err;
-}
 
 /// `unidyn info <args> --json`, which must succeed, print only JSON on stdout and nothing on stderr.
 json infoJson(std::vector<std::string> args) {
   args.insert(args.begin(), "info");
   args.push_back("--json");
-  const Run r = unidyn(args);
+  const Run r = runCli(args);
   INFO(show(args, r));
   REQUIRE(r.status == 0);
   CHECK(r.err.empty());
@@ -118,7 +48,7 @@ json infoJson(std::vector<std::string> args) {
 
 /// A usage error: status 2, nothing on stdout, the message and the usage on stderr.
 void checkUsageError(const std::vector<std::string>& args, const std::string& message) {
-  const Run r = unidyn(args);
+  const Run r = runCli(args);
   INFO(show(args, r));
   CHECK(r.status == 2);
   CHECK(r.out.empty());
@@ -130,7 +60,7 @@ void checkLoadError(const std::string& path, const std::string& message, const s
   for (bool json_mode : {false, true}) {
     std::vector<std::string> args{"info", path, "--base", base};
     if (json_mode) args.push_back("--json");
-    const Run r = unidyn(args);
+    const Run r = runCli(args);
     INFO(show(args, r));
     CHECK(r.status == 1);
     CHECK(r.out.empty());
@@ -315,7 +245,7 @@ UrdfFacts urdfFacts(const std::string& path) {
 /// The table output of a robot: status 0, nothing on stderr, every joint named.
 [[maybe_unused]] void checkTables(const std::string& path, const std::string& base) {  // used by the robot tests only
   const std::vector<std::string> args{"info", path, "--base", base};
-  const Run r = unidyn(args);
+  const Run r = runCli(args);
   INFO(show(args, r));
   REQUIRE(r.status == 0);
   CHECK(r.err.empty());
@@ -330,14 +260,14 @@ TEST_CASE("cli: help goes to stdout with status 0", "[cli]") {
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
            {"--help"}, {"-h"}, {"help"}, {"info", "--help"}, {"info", "-h"}, {"help", "info"},
            {"info", "robot.urdf", "--base", "free-floating", "--help"}}) {
-    const Run r = unidyn(args);
+    const Run r = runCli(args);
     INFO(show(args, r));
     CHECK(r.status == 0);
     CHECK(r.err.empty());
     CHECK_THAT(r.out, StartsWith("usage: unidyn"));
   }
-  CHECK_THAT(unidyn({"--help"}).out, Contains("info"));
-  CHECK_THAT(unidyn({"info", "--help"}).out, Contains("--base") && Contains("--json") && Contains("free-floating"));
+  CHECK_THAT(runCli({"--help"}).out, Contains("info"));
+  CHECK_THAT(runCli({"info", "--help"}).out, Contains("--base") && Contains("--json") && Contains("free-floating"));
 }
 
 TEST_CASE("cli: wrong arguments print the usage to stderr with status 2", "[cli]") {
@@ -396,7 +326,7 @@ TEST_CASE("cli: odd but loadable input does not break the output", "[cli]") {
     CHECK(info.at("nv") == 0);
     CHECK(info.at("mass") == 0.0);
     CHECK(info.at("joints").size() == 1);
-    const Run r = unidyn({"info", tmp.path() + "/lone.urdf"});
+    const Run r = runCli({"info", tmp.path() + "/lone.urdf"});
     CHECK(r.status == 0);
   }
   // names that are not valid UTF-8 (JSON output replaces them rather than failing) and need no escaping in XML
@@ -409,7 +339,7 @@ TEST_CASE("cli: odd but loadable input does not break the output", "[cli]") {
     const json info = infoJson({path});
     checkStructure(info, "fixed");
     CHECK(info.at("mass") == 1.0);
-    CHECK(unidyn({"info", path}).status == 0);
+    CHECK(runCli({"info", path}).status == 0);
   }
 }
 
@@ -547,7 +477,7 @@ TEST_CASE("cli: info --json follows the base mode", "[cli]") {
 
 TEST_CASE("cli: info prints tables", "[cli]") {
   const std::vector<std::string> args{"info", kUrdfDir + "branched.urdf", "--base", "free-floating"};
-  const Run r = unidyn(args);
+  const Run r = runCli(args);
   INFO(show(args, r));
   REQUIRE(r.status == 0);
   CHECK(r.err.empty());  // the loader's warnings are part of the output
