@@ -173,6 +173,7 @@ TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
       CHECK(allocations([&] { generalizedJacobian(m, d, ws, f, ReferenceFrame::Local, Jf); }) == 0);
       CHECK(allocations([&] { (void)reactionNullSpace(ws); }) == 0);
       CHECK(allocations([&] { (void)inverseReducedInertia(ws); }) == 0);
+      CHECK(allocations([&] { (void)inverseGeneralizedInertia(ws); }) == 0);
       CHECK(allocations([&] { (void)operationalSpaceInverseInertia(ws); }) == 0);
     }
   }

@@ -150,7 +150,7 @@ TEST_CASE("a passive set whose Mp is singular is reported", "[reduced]") {
 TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduced][reference]") {
   MaxErr e_dense("recursive vs explicit (Eq. 28, dense), base-only partition");
   MaxErr e_part("recursive vs partitioned (Appendix A), every partition");
-  MaxErr e_sec10("explicit Eq. 28 vs partitioned Eq. A9 (section 10's claim)");
+  MaxErr e_sec10("Eq. 28 vs Appendix A (A2 as printed, A9) (section 10's claim)");
   for (BaseMode mode : test::kBaseModes) {
     for (bool gravity : {false, true}) {
       test::RandomTree<S> r(3100 + 2 * static_cast<int>(mode) + gravity);
@@ -189,6 +189,17 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
           generalizedJacobian(m, d, ws, m.frameId("tool_on_link1"), ReferenceFrame::Local, Jf);
           const reference::PartitionedReduced<S> pt = reference::partitionedReduced(m, P, q, v, {m.frameId("tool_on_link1")});
           CHECK(e_part(rel(Jf, pt.J)) < 1e-10);
+
+          // Appendix A's coefficients as printed (A2a–e), the base one more body of the tree: the same operators
+          const reference::AppendixA<S> A = reference::appendixA(m, P, q, v);
+          CHECK(e_sec10(rel(A.Mp, ws.Mp)) < 1e-10);
+          CHECK(e_sec10(rel(A.Map, ws.Map)) < 1e-10);
+          CHECK(e_sec10(rel(A.Ma, ws.Ma)) < 1e-10);
+          CHECK(e_sec10(rel(A.Cp, ws.Cp)) < 1e-10);
+          CHECK(e_sec10(rel(A.Ca, ws.Ca)) < 1e-10);
+          CHECK(e_sec10(rel(A.M, ws.M)) < 1e-10);
+          CHECK(e_sec10(rel(A.C, ws.C)) < 1e-10);
+          CHECK(e_sec10(rel(A.J, ws.J)) < 1e-10);
 
           if (!P.isBaseOnly(m.baseDofs())) continue;
           const reference::DenseReduced<S> dr = reference::denseReduced(m, q, v);
@@ -456,6 +467,10 @@ TEST_CASE("M^{-1} and the operational-space inverse inertia", "[reduced]") {
     CHECK(e(rel(ws.H_active, MatrixX<S>(ws.J * ws.M.inverse() * ws.J.transpose()))) < 1e-10);
     const MatrixX<S> Mfull = crba(m, d, q);
     CHECK(e(rel(ws.H, MatrixX<S>(ws.J_full * Mfull.llt().solve(ws.J_full.transpose())))) < 1e-10);
+    // the whole system's inverse from the blocks of the reduction
+    inverseGeneralizedInertia(ws);
+    CHECK(e(rel(MatrixX<S>(ws.Minv_full * Mfull), MatrixX<S>::Identity(m.nv(), m.nv()))) < 1e-10);
+    CHECK(rel(ws.Minv_full, MatrixX<S>(ws.Minv_full.transpose())) == 0.0);
   }
 }
 

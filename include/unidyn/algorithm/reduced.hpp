@@ -70,6 +70,9 @@ struct ReducedWorkspace {
         rp(VectorX<S>::Zero(np)),
         ra(VectorX<S>::Zero(na)),
         Minv(MatrixX<S>::Zero(na, na)),
+        JDMinv(MatrixX<S>::Zero(np, na)),
+        Pinv(MatrixX<S>::Zero(np, np)),
+        Minv_full(MatrixX<S>::Zero(model.nv(), model.nv())),
         MinvJt(MatrixX<S>::Zero(na, 6 * m)),
         MpinvJpt(MatrixX<S>::Zero(np, 6 * m)),
         H_active(MatrixX<S>::Zero(6 * m, 6 * m)),
@@ -113,6 +116,9 @@ struct ReducedWorkspace {
   VectorX<S> rp, ra;  // scratch
   // inverse inertia and operational space
   MatrixX<S> Minv;                  // M^{-1}
+  MatrixX<S> JDMinv;                // JD M^{-1}, np × na
+  MatrixX<S> Pinv;                  // the passive block of the inverse, np × np
+  MatrixX<S> Minv_full;             // the whole system's inverse inertia, nv × nv, velocity-index order
   MatrixX<S> MinvJt, MpinvJpt;      // M^{-1} J^T, Mp^{-1} Jp^T
   MatrixX<S> H_active, H_passive, H;  // J M^{-1} J^T, Jp Mp^{-1} Jp^T, their sum (Eq. 48), 6m × 6m
   // reaction null space
@@ -363,12 +369,37 @@ Index reactionNullSpace(ReducedWorkspace<S>& ws, S tol = S(1e-10)) {
   return ws.nullity;
 }
 
-/// The inverse of the reduced (generalized) inertia, M^{-1}, into ws.Minv.
+/// The inverse of the reduced (generalized) inertia, M^{-1}, into ws.Minv (exactly symmetric).
 template <typename S>
 const MatrixX<S>& inverseReducedInertia(ReducedWorkspace<S>& ws) {
   ws.Minv.setIdentity();
   ws.M_llt.solveInPlace(ws.Minv);
+  for (Index c = 1; c < ws.na; ++c)  // exactly symmetric: the solve's two triangles differ by rounding
+    for (Index r = 0; r < c; ++r) ws.Minv(r, c) = ws.Minv(c, r);
   return ws.Minv;
+}
+
+/// The whole system's inverse generalized inertia from the reduction, without factorising the nv × nv matrix:
+///   [Mp Map; Map^T Ma]^{-1} = [Mp^{-1} + JD M^{-1} JD^T,  −JD M^{-1};  −M^{-1} JD^T,  M^{-1}]
+/// scattered back to velocity-index order, into ws.Minv_full (also fills ws.Minv).
+template <typename S>
+const MatrixX<S>& inverseGeneralizedInertia(ReducedWorkspace<S>& ws) {
+  inverseReducedInertia(ws);
+  const Partition<S>& P = ws.partition;
+  const auto& p = P.passive();
+  const auto& a = P.active();
+  for (Index c = 0; c < ws.na; ++c)
+    for (Index r = 0; r < ws.na; ++r) ws.Minv_full(a[r], a[c]) = ws.Minv(r, c);
+  if (ws.np == 0) return ws.Minv_full;
+  ws.JDMinv.noalias() = ws.JD * ws.Minv;
+  for (Index c = 0; c < ws.na; ++c)
+    for (Index r = 0; r < ws.np; ++r) ws.Minv_full(p[r], a[c]) = ws.Minv_full(a[c], p[r]) = -ws.JDMinv(r, c);
+  ws.Pinv.setIdentity();
+  ws.Mp_llt.solveInPlace(ws.Pinv);
+  ws.Pinv.noalias() += ws.JDMinv * ws.JD.transpose();  // Mp^{-1} + JD M^{-1} JD^T: symmetric, one triangle read
+  for (Index c = 0; c < ws.np; ++c)
+    for (Index r = 0; r <= c; ++r) ws.Minv_full(p[r], p[c]) = ws.Minv_full(p[c], p[r]) = ws.Pinv(r, c);
+  return ws.Minv_full;
 }
 
 /// The frames' inverse operational-space inertia split as in Eq. 48: ws.H_active = J M^{-1} J^T, ws.H_passive =

@@ -15,6 +15,7 @@
 #include "unidyn/algorithm/jacobian.hpp"
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/model/partition.hpp"
+#include "unidyn/reference/operators.hpp"
 
 namespace unidyn::reference {
 
@@ -92,6 +93,83 @@ PartitionedReduced<S> partitionedReduced(const Model<S>& model, const Partition<
     r.C = r.Ca;
     r.J = r.Ja;
     r.JT = r.Ja.transpose();
+  }
+  return r;
+}
+
+/// Appendix A's coefficients formed as printed (Eqs. A2a–e), from dense operators of the whole system in which the base
+/// is one more body behind one more joint: X = [1 0; Xb X] (base → links, causal), Φ = diag(Φb, Φ), Mq = diag(Mb, Mq),
+/// and Φp, Φa the columns of Φ of the passive and active sets. Any partition.
+template <typename S>
+struct AppendixA {
+  MatrixX<S> X, Phi, Mq;     // 6(N+1) × 6(N+1), 6(N+1) × nv, 6(N+1) × 6(N+1)
+  VectorX<S> a, b;           // 6(N+1): velocity-product accelerations (with the base's −g), bias forces
+  MatrixX<S> Phip, Phia;     // Φ's passive and active columns
+  MatrixX<S> Mp, Map, Ma;    // Φp^T X^T Mq X Φp (A2b), Φp^T X^T Mq X Φa (A2c, transposed), Φa^T X^T Mq X Φa (A2a)
+  VectorX<S> Cp, Ca;         // Φp^T X^T (b + Mq a) (A2e), Φa^T X^T (b + Mq a) (A2d)
+  MatrixX<S> Jp, Ja;         // the frames' Jacobian columns (Eq. A4)
+  MatrixX<S> M, C, J;        // Eq. A9 (C as a column)
+};
+
+template <typename S>
+AppendixA<S> appendixA(const Model<S>& model, const Partition<S>& P, const VectorX<S>& q, const VectorX<S>& v,
+                       std::vector<Index> frames = {}) {
+  const DenseOperators<S> op = denseOperators(model, q, frames);
+  const Index N = op.N, db = op.db, nv = model.nv(), n6 = 6 * (N + 1);
+  AppendixA<S> r;
+  r.X = MatrixX<S>::Zero(n6, n6);
+  r.X.topLeftCorner(6, 6).setIdentity();
+  r.X.bottomLeftCorner(6 * N, 6) = op.Xb;
+  r.X.bottomRightCorner(6 * N, 6 * N) = op.X;
+  r.Phi = MatrixX<S>::Zero(n6, nv);
+  r.Phi.topLeftCorner(6, db) = op.Phib;
+  r.Phi.bottomRightCorner(6 * N, nv - db) = op.Phi;
+  r.Mq = MatrixX<S>::Zero(n6, n6);
+  r.Mq.topLeftCorner(6, 6) = op.Mb;
+  r.Mq.bottomRightCorner(6 * N, 6 * N) = op.Mq;
+
+  const VectorX<S> V = r.X * r.Phi * v;
+  VectorX<S> c = VectorX<S>::Zero(n6);
+  r.b = VectorX<S>::Zero(n6);
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Motion<S> Vi(Vector6<S>(V.template segment<6>(6 * i)));
+    const Joint<S>& j = model.joint(i);
+    if (i > 0) c.template segment<6>(6 * i) = Vi.cross(Motion<S>(Vector6<S>(j.Phi.leftCols(j.nv) * v.segment(model.vIndex(i), j.nv)))).data;
+    r.b.template segment<6>(6 * i) = biasForce(model.inertia(i), Vi).data;
+  }
+  const Transform<S> X0 = jointTransform(model.joint(0), q.segment(model.qIndex(0), model.joint(0).nq)) * model.jointPlacement(0);
+  c.template head<6>() = X0.apply(Motion<S>(Vector3<S>::Zero(), Vector3<S>(-model.gravity()))).data;
+  r.a = r.X * c;
+
+  const MatrixX<S> Jfull = op.jacobian();
+  r.Phip.resize(n6, P.np());
+  r.Phia.resize(n6, P.na());
+  r.Jp.resize(Jfull.rows(), P.np());
+  r.Ja.resize(Jfull.rows(), P.na());
+  for (Index k = 0; k < P.np(); ++k) {
+    r.Phip.col(k) = r.Phi.col(P.passive()[k]);
+    r.Jp.col(k) = Jfull.col(P.passive()[k]);
+  }
+  for (Index k = 0; k < P.na(); ++k) {
+    r.Phia.col(k) = r.Phi.col(P.active()[k]);
+    r.Ja.col(k) = Jfull.col(P.active()[k]);
+  }
+  const MatrixX<S> XtMX = r.X.transpose() * r.Mq * r.X;
+  const VectorX<S> F = r.X.transpose() * (r.b + r.Mq * r.a);
+  r.Ma = r.Phia.transpose() * XtMX * r.Phia;  // A2a
+  r.Mp = r.Phip.transpose() * XtMX * r.Phip;  // A2b
+  r.Map = r.Phip.transpose() * XtMX * r.Phia; // A2c (Appendix A's Map is this one's transpose)
+  r.Ca = r.Phia.transpose() * F;              // A2d
+  r.Cp = r.Phip.transpose() * F;              // A2e
+  if (P.np() > 0) {
+    const MatrixX<S> Mp_inv = r.Mp.inverse();
+    r.M = r.Ma - r.Map.transpose() * Mp_inv * r.Map;  // Eq. A9
+    r.C = r.Ca - r.Map.transpose() * Mp_inv * r.Cp;
+    r.J = r.Ja - r.Jp * Mp_inv * r.Map;
+  } else {
+    r.M = r.Ma;
+    r.C = r.Ca;
+    r.J = r.Ja;
   }
   return r;
 }
