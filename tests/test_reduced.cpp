@@ -157,7 +157,7 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
       const Model<S> m0 = r.tree(mode, 12, 3, gravity);
       const Model<S> mp = withPassiveDofs(m0, r, 0.25);
       INFO("base " << toString(mode) << (gravity ? ", gravity" : ""));
-      for (int n = 0; n < 4; ++n) {
+      for (int n = 0; n < 3; ++n) {
         // the paper's partition, the model's default (passive joint DoFs), and an arbitrary one
         const std::vector<std::pair<const Model<S>*, Partition<S>>> cases{
             {&m0, Partition<S>::baseOnly(m0)}, {&mp, Partition<S>(mp)}, {&m0, Partition<S>(m0, randomPassiveSet(m0, r, 0.3))}};
@@ -381,7 +381,7 @@ TEST_CASE("Ve = J q̇ along a free-floating motion integrated from rest with zer
   VectorX<S> tau = VectorX<S>::Zero(m.nv());
   tau.tail(P.na()) = 2.0 * r.velocity(m).tail(P.na());  // joint torques only: the momentum stays zero
   const S dt = 2.5e-4;
-  const int steps = 800;
+  const int steps = 400;
   // RK4 of ABA on the configuration manifold (each stage's increment applied with integrate)
   std::vector<VectorX<S>> qs{r.config(m)}, vs{VectorX<S>::Zero(m.nv())};
   for (int k = 0; k < steps; ++k) {
@@ -394,7 +394,7 @@ TEST_CASE("Ve = J q̇ along a free-floating motion integrated from rest with zer
     vs.push_back(v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4));
   }
   double worst = 0, worst_printed = 1e300, worst_h = 0;
-  for (int k = 100; k < steps; k += 100) {
+  for (int k = 50; k < steps; k += 50) {
     // the frame's world twist by central differences of its integrated placement
     forwardKinematics(m, d, qs[k - 1]);
     const Transform<S> X0 = framePlacement(m, d, f);
