@@ -63,6 +63,7 @@ struct ParsedArgs {
   std::map<std::string, std::string> values;  // options with a value; the last occurrence wins
   std::map<std::string, std::vector<std::string>> value_lists;  // options with several values; the last wins
   std::set<std::string> flags;                // flags given (repeating one changes nothing)
+  std::map<std::string, int> occurrences;     // how often each option was given, flags included
 
   bool has(const std::string& flag) const { return flags.count(flag) != 0; }
   std::optional<std::string> value(const std::string& option) const {
@@ -104,6 +105,7 @@ inline ParsedArgs parseArgs(const std::vector<std::string>& args, const std::vec
     const std::string name = a.substr(0, eq);
     const OptionSpec* o = a.compare(0, 2, "--") == 0 ? find(name) : nullptr;
     if (!o) throw UsageError("unknown option '" + a + "'");
+    ++out.occurrences[name];
     if (!o->takes_value) {
       if (eq != std::string::npos) throw UsageError("option '" + name + "' takes no value");
       out.flags.insert(name);
@@ -147,6 +149,12 @@ inline BaseMode parseBaseMode(const std::string& text) {
     names += (names.empty() ? "" : ", ") + std::string(toString(m));
   }
   throw UsageError("bad --base value '" + text + "' (expected one of: " + names + ")");
+}
+
+/// Rejects a repeated `option` where the last one winning would silently drop what the first one said.
+inline void requireAtMostOnce(const ParsedArgs& p, const std::string& option) {
+  const auto it = p.occurrences.find(option);
+  if (it != p.occurrences.end() && it->second > 1) throw UsageError("option '" + option + "' given more than once");
 }
 
 /// The one positional argument of a subcommand that takes exactly one (`what`: "the URDF file").

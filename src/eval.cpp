@@ -85,6 +85,7 @@ struct EvalArgs {
 EvalArgs parseEvalArgs(const std::vector<std::string>& args) {
   const ParsedArgs p =
       parseArgs(args, {{"--state", true}, {"--base", true}, {"--gravity", true, 3}, {"--frames", true}});
+  for (const char* option : {"--state", "--base", "--gravity", "--frames"}) requireAtMostOnce(p, option);
   EvalArgs a;
   a.urdf = onePositional(p, "the URDF file");
   const auto state = p.value("--state");

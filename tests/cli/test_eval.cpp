@@ -545,6 +545,14 @@ TEST_CASE("eval: wrong command lines give status 2 and the usage", "[eval]") {
   checkError({r, "--state", state, "--frames", "base,"}, 2, "empty frame name in --frames 'base,'");
   checkError({r, "--state", state, "--frames", ",base"}, 2, "empty frame name in --frames ',base'");
   checkError({r, "--state", state, "--frames", "base,arm1_ee,base"}, 2, "frame 'base' given twice in --frames");
+  checkError({r, "--state", state, "--frames", "base", "--frames", "arm1_ee"}, 2,
+             "option '--frames' given more than once");
+  checkError({r, "--state", state, "--state", state}, 2, "option '--state' given more than once");
+  checkError({r, "--state", state, "--gravity", "0", "0", "-9.81", "--gravity=1"}, 2,
+             "option '--gravity' needs 3 values");
+  checkError({r, "--state", state, "--gravity", "0", "0", "-9.81", "--gravity", "0", "0", "0"}, 2,
+             "option '--gravity' given more than once");
+  checkError({r, "--state", state, "--base", "fixed", "--base=mobile"}, 2, "option '--base' given more than once");
 }
 
 TEST_CASE("eval: a model that does not load, or an unknown frame, gives status 1", "[eval]") {
