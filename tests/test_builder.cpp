@@ -253,3 +253,43 @@ TEST_CASE("model look-ups name what is missing", "[builder]") {
   CHECK_THROWS_WITH(m.jointId("nope"), Contains("no joint named 'nope'"));
   CHECK_THROWS_WITH(m.frameId("nope"), Contains("no frame named 'nope'"));
 }
+
+TEST_CASE("linkTransform equals X_J(q) X_T for every joint type and axis", "[builder][joint]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<S> U(-3.0, 3.0);
+  std::vector<Joint<S>> joints{Joint<S>::fixed(), Joint<S>::spherical(), Joint<S>::planar(), Joint<S>::free(),
+                               Joint<S>::revolute(Vector3<S>(1, 2, 3).normalized()),
+                               Joint<S>::prismatic(Vector3<S>(-1, 0.5, 2).normalized()),
+                               Joint<S>::helical(Vector3<S>::UnitZ(), 0.3)};
+  for (int k = 0; k < 3; ++k)
+    for (S sign : {S(1), S(-1)}) {
+      joints.push_back(Joint<S>::revolute(sign * Vector3<S>::Unit(k)));
+      joints.push_back(Joint<S>::prismatic(sign * Vector3<S>::Unit(k)));
+      CHECK(joints.back().axis_index == k);
+      CHECK(joints.back().axis_sign == sign);
+    }
+  CHECK(Joint<S>::revolute(Vector3<S>(1, 2, 3).normalized()).axis_index == -1);
+  for (const Joint<S>& j : joints)
+    for (int trial = 0; trial < 10; ++trial) {
+      VectorX<S> qj = VectorX<S>::NullaryExpr(j.nq, [&] { return U(rng); });
+      if (j.type == JointType::Spherical) qj.normalize();
+      if (j.type == JointType::Free) qj.tail<4>().normalize();
+      const Transform<S> X_T(expSO3<S>(Vector3<S>(U(rng), U(rng), U(rng))), Vector3<S>(U(rng), U(rng), U(rng)));
+      const Transform<S> fast = linkTransform(j, qj, X_T), ref = jointTransform(j, qj) * X_T;
+      INFO(toString(j.type) << " axis " << j.axis.transpose());
+      CHECK((fast.E - ref.E).norm() < 1e-14);
+      CHECK((fast.r - ref.r).norm() < 1e-14);
+    }
+}
+
+TEST_CASE("dofParent walks each DoF's path to the root", "[builder]") {
+  ModelBuilder<S> b = twoLinks();
+  b.addBody("link3", "base", "j3", Joint<S>::spherical(), Transform<S>(), goodInertia());
+  b.addBody("tip", "link3", "j4", Joint<S>::fixed(), Transform<S>(), goodInertia());
+  b.addBody("link4", "tip", "j5", Joint<S>::revolute(Vector3<S>::UnitX()), Transform<S>(), goodInertia());
+  const Model<S> m = b.build();
+  // v: base 0–5, j1 6, j2 7, j3 8–10, j5 11
+  const std::vector<Index> expected{-1, 0, 1, 2, 3, 4, 5, 6, 5, 8, 9, 10};
+  REQUIRE(m.nv() == 12);
+  for (Index k = 0; k < m.nv(); ++k) CHECK(m.dofParent(k) == expected[static_cast<size_t>(k)]);
+}

@@ -84,25 +84,7 @@ endif()
 if(_unidyn_pin_urdf_missing)
   unidyn_pinocchio_skipped(pinocchio_urdf "${_unidyn_pin_urdf_missing}")
 else()
-  # pinocchio::pinocchio_parsers links urdfdom::urdf_parser, a target of the wheel's urdfdom config. The top level
-  # found Debian's urdfdom first, and its config (included once, and kept by the guard above) has no such target:
-  # stand in for it with the wheel's own libraries, which libpinocchio_parsers.so needs (DT_NEEDED) anyway.
-  # Directory-scoped, so nothing outside this directory sees it; unidyn::urdf keeps Debian's urdfdom.
-  if(NOT TARGET urdfdom::urdf_parser)
-    add_library(urdfdom::urdf_parser INTERFACE IMPORTED)
-    set(_unidyn_pin_urdfdom_libs "")
-    foreach(_lib urdfdom_model urdfdom_sensor urdfdom_world)
-      if(EXISTS "${_unidyn_pin_prefix}/lib/lib${_lib}.so")
-        list(APPEND _unidyn_pin_urdfdom_libs "${_unidyn_pin_prefix}/lib/lib${_lib}.so")
-      endif()
-    endforeach()
-    set_target_properties(urdfdom::urdf_parser PROPERTIES INTERFACE_LINK_LIBRARIES "${_unidyn_pin_urdfdom_libs}")
-    if(EXISTS "${_unidyn_pin_prefix}/include/urdfdom")
-      set_target_properties(urdfdom::urdf_parser PROPERTIES
-                            INTERFACE_INCLUDE_DIRECTORIES "${_unidyn_pin_prefix}/include/urdfdom")
-    endif()
-  endif()
-
+  # (pinocchio::pinocchio_parsers' urdfdom::urdf_parser: see cmake/UnidynPinocchio.cmake)
   add_executable(pinocchio_urdf_reference pinocchio_urdf_reference.cpp)
   target_link_libraries(pinocchio_urdf_reference PRIVATE pinocchio::pinocchio_parsers nlohmann_json::nlohmann_json)
   # unidyn_dev_flags' warnings, not its sanitizers: this is the oracle, built like the wheel it links

@@ -15,8 +15,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
   // base to tip: placements, twists, velocity-product accelerations, rigid-body inertias and bias forces
   for (Index i = 0; i < model.bodies(); ++i) {
     const Joint<S>& j = model.joint(i);
-    data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
-    const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
+    const Transform<S>& X = data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
     const Index p = model.parent(i);
     const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     if (p < 0) {

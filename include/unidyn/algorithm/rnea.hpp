@@ -33,8 +33,7 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   // base to tip: placements, twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
   for (Index i = 0; i < model.bodies(); ++i) {
     const Joint<S>& j = model.joint(i);
-    data.X_J[i] = jointTransform(j, q.segment(model.qIndex(i), j.nq));
-    const Transform<S>& X = data.X_up[i] = data.X_J[i] * model.jointPlacement(i);
+    const Transform<S>& X = data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
     const Index p = model.parent(i);
     const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));

@@ -288,6 +288,7 @@ Model<S> ModelBuilder<S>::build() const {
       j.axis.normalize();
       j.Phi.col(0) << (j.type == JointType::Prismatic ? S(0) : S(1)) * j.axis,
           (j.type == JointType::Revolute ? S(0) : j.type == JointType::Prismatic ? S(1) : j.pitch) * j.axis;
+      j.classifyAxis();
     }
     // constrained modes: an orthonormal basis of the null space of Φ^T
     if (j.nv == 0) {
@@ -311,6 +312,21 @@ Model<S> ModelBuilder<S>::build() const {
   }
   for (Index i = 0; i < N; ++i)
     for (int k = 0; k < m.joints_[i].nv; ++k) m.dof_joint_.push_back(i);
+  // each DoF's predecessor on the path to the root: the previous DoF of its own joint, else the last DoF of the
+  // nearest moving ancestor
+  m.dof_parent_.assign(m.nv_, -1);
+  for (Index k = 0; k < m.nv_; ++k) {
+    const Index i = m.dof_joint_[k];
+    if (k > m.v_index_[i]) {
+      m.dof_parent_[k] = k - 1;
+      continue;
+    }
+    for (Index a = m.parent_[i]; a >= 0; a = m.parent_[a])
+      if (m.joints_[a].nv > 0) {
+        m.dof_parent_[k] = m.v_index_[a] + m.joints_[a].nv - 1;
+        break;
+      }
+  }
 
   // force laws: the base's from its mode, joints active unless set otherwise
   m.base_mode_ = base_mode_;
@@ -413,7 +429,7 @@ Model<S> ModelBuilder<S>::build() const {
     std::vector<RigidInertia<S>> Ic(m.inertias_);
     for (Index i = N; i-- > 1;) {
       const Joint<S>& j = m.joints_[i];
-      const Transform<S> X_up = jointTransform(j, m.q_rest_.segment(m.q_index_[i], j.nq)) * m.joint_placements_[i];
+      const Transform<S> X_up = linkTransform(j, m.q_rest_.segment(m.q_index_[i], j.nq), m.joint_placements_[i]);
       Ic[m.parent_[i]] += Ic[i].transformedBack(X_up);
     }
     for (Index i = 0; i < N; ++i) {

@@ -29,6 +29,9 @@ struct Data {
         reaction(model.bodies(), Vector6<S>::Zero()),
         tau(VectorX<S>::Zero(model.nv())),
         Ic(model.bodies()),
+        X_base(model.bodies()),
+        S_base(Matrix6X<S>::Zero(6, model.nv())),
+        F_base(Matrix6X<S>::Zero(6, model.nv())),
         M(MatrixX<S>::Zero(model.nv(), model.nv())),
         Ia(model.bodies(), Matrix6<S>::Zero()),
         pA(model.bodies(), Force<S>::Zero()),
@@ -40,7 +43,7 @@ struct Data {
         tau_passive(VectorX<S>::Zero(model.nv())) {}
 
   // kinematics, one entry per body (size model.bodies())
-  std::vector<Transform<S>> X_J;      // joint transform X_J(q), predecessor → body
+  std::vector<Transform<S>> X_J;      // joint transform X_J(q), predecessor → body (forwardKinematics)
   std::vector<Transform<S>> X_up;     // X_J X_T, parent → body (the paper's ⁱ⁻¹ᵢX)
   std::vector<Transform<S>> X_world;  // world → body; rotationMatrix()/position() give the body's pose
   std::vector<Motion<S>> V;           // body twist Vᵢ = X_up Vλ + Φᵢ q̇ᵢ (Eq. 8)
@@ -61,7 +64,11 @@ struct Data {
   std::vector<Force<S>> f;        // joint interaction wrench fᵢ carried by joint i (RNEA, Eq. 19), body coords
   std::vector<Vector6<S>> reaction;  // Φᶜᵢ^T fᵢ, first 6 − nvᵢ entries: the joint's constraint wrench
   VectorX<S> tau;                 // nv, RNEA's generalized forces (base wrench first)
-  std::vector<RigidInertia<S>> Ic;  // composite inertia of the subtree of i (CRBA; Ic[0] is Mp for a 6-DoF base)
+  std::vector<RigidInertia<S>> Ic;  // composite inertia of the subtree of i, base coordinates about the base origin
+                                    // (CRBA; Ic[0] is Mp for a 6-DoF base)
+  std::vector<Transform<S>> X_base;  // base → body (CRBA)
+  Matrix6X<S> S_base;             // 6 × nv, each DoF's free mode in base coordinates (CRBA)
+  Matrix6X<S> F_base;             // 6 × nv, Icᵢ times S_base's column for each DoF of joint i (CRBA)
   MatrixX<S> M;                   // nv × nv generalized inertia (CRBA), both triangles
   std::vector<Matrix6<S>> Ia;     // articulated-body inertias (ABA)
   std::vector<Force<S>> pA;       // articulated-body bias forces (ABA)
@@ -85,7 +92,7 @@ struct Data {
     auto vec = [](const auto& x) { return x.capacity() * sizeof(typename std::decay_t<decltype(x)>::value_type); };
     auto mat = [](const auto& x) { return static_cast<std::size_t>(x.size()) * sizeof(S); };
     return sizeof(*this) + vec(X_J) + vec(X_up) + vec(X_world) + vec(V) + vec(a) + vec(A) + vec(X_world_frame) +
-           mat(J) + mat(J_ee) + mat(V_ee) + mat(drift_ee) + vec(A_g) + vec(f) + vec(reaction) + mat(tau) + vec(Ic) +
+           mat(J) + mat(J_ee) + mat(V_ee) + mat(drift_ee) + vec(A_g) + vec(f) + vec(reaction) + mat(tau) + vec(Ic) + vec(X_base) + mat(S_base) + mat(F_base) +
            mat(M) + vec(Ia) + vec(pA) + vec(U) + vec(Dinv) + vec(u) + vec(c) + mat(qdd) + mat(tau_passive);
   }
 };

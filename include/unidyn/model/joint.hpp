@@ -47,6 +47,20 @@ struct Joint {
   S pitch = S(0);                         // helical: translation per radian
   Matrix6<S> Phi = Matrix6<S>::Zero();    // free modes Φ, first nv columns (child coordinates)
   Matrix6<S> PhiC = Matrix6<S>::Zero();   // constrained modes Φᶜ, first 6 − nv columns (set by the builder)
+  int axis_index = -1;                    // revolute, prismatic: 0, 1, 2 when axis = ±x, ±y, ±z exactly, else −1
+  S axis_sign = S(1);                     // the sign of that axis
+
+  /// Recomputes axis_index and axis_sign from axis (the builder calls it after normalising the axis).
+  void classifyAxis() {
+    axis_index = -1;
+    axis_sign = S(1);
+    if (!hasAxis()) return;
+    for (int k = 0; k < 3; ++k)
+      if ((axis[k] == S(1) || axis[k] == S(-1)) && axis[(k + 1) % 3] == S(0) && axis[(k + 2) % 3] == S(0)) {
+        axis_index = k;
+        axis_sign = axis[k];
+      }
+  }
 
   static Joint fixed() { return Joint(); }
   static Joint revolute(const Vector3<S>& a) { return screw(JointType::Revolute, a, S(0), S(1), S(0)); }
@@ -96,6 +110,7 @@ struct Joint {
     j.axis = a;
     j.pitch = pitch;
     j.Phi.col(0) << rot * a, lin * a;
+    j.classifyAxis();
     return j;
   }
 };
@@ -173,6 +188,35 @@ Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>&
     }
   }
   return Transform<S>::Identity();
+}
+
+/// The paper's link transform ⁱ⁻¹ᵢX = X_J(q) X_T, parent → body, for joint j with placement X_T, composed
+/// without a general 3 × 3 product where the joint allows it: a revolute joint about ±x, ±y or ±z only mixes two rows
+/// of X_T's rotation and keeps its origin, a prismatic joint only moves the origin, a fixed joint is X_T.
+template <typename S, typename Derived>
+Transform<S> linkTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, const Transform<S>& X_T) {
+  using std::cos;
+  using std::sin;
+  switch (j.type) {
+    case JointType::Fixed:
+      return X_T;
+    case JointType::Revolute:
+      if (j.axis_index >= 0) {
+        // E_J = R_a(θ)^T: rows b and d (the two others, cyclic) turn by θ (by −θ for a negative axis)
+        const S c = cos(qj[0]), s = j.axis_sign * sin(qj[0]);
+        const int b = (j.axis_index + 1) % 3, d = (j.axis_index + 2) % 3;
+        Transform<S> X = X_T;
+        X.E.row(b) = c * X_T.E.row(b) + s * X_T.E.row(d);
+        X.E.row(d) = c * X_T.E.row(d) - s * X_T.E.row(b);
+        return X;
+      }
+      break;
+    case JointType::Prismatic:
+      return Transform<S>(X_T.E, Vector3<S>(X_T.r + X_T.E.transpose() * (qj[0] * j.axis)));
+    default:
+      break;
+  }
+  return jointTransform(j, qj) * X_T;
 }
 
 }  // namespace unidyn

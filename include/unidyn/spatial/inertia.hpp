@@ -46,18 +46,30 @@ struct RigidInertia {
   RigidInertia transformed(const Transform<S>& X_AB) const {
     // shift the origin to r (still A axes), then rotate into B axes
     const Vector3<S>& d = X_AB.r;
-    const Matrix3<S> dx = skew<S>(d), hx = skew<S>(h);
-    const Matrix3<S> I_shift = I + hx * dx + dx * hx - mass * dx * dx;
+    const Matrix3<S> I_shift = shiftedRotationalInertia(I, h, mass, d);
     return RigidInertia(mass, Vector3<S>(X_AB.E * (h - mass * d)), Matrix3<S>(X_AB.E * I_shift * X_AB.E.transpose()));
   }
   /// Expressed in A-coordinates about A's origin, for this inertia given in B: X^T M X.
   RigidInertia transformedBack(const Transform<S>& X_AB) const {
-    const Matrix3<S> Et = X_AB.E.transpose();
-    const Vector3<S> hA = Et * h;                 // first moment, A axes, still about B's origin
-    const Vector3<S> d = -X_AB.r;                 // A's origin seen from B's origin, A axes
-    const Matrix3<S> IA = Et * I * X_AB.E;
-    const Matrix3<S> dx = skew<S>(d), hx = skew<S>(hA);
-    return RigidInertia(mass, Vector3<S>(hA - mass * d), Matrix3<S>(IA + hx * dx + dx * hx - mass * dx * dx));
+    const Matrix3<S>& E = X_AB.E;
+    const Vector3<S> hA = E.transpose() * h;  // first moment, A axes, still about B's origin
+    const Vector3<S> d = -X_AB.r;             // A's origin seen from B's origin, A axes
+    // E^T I E, symmetric: T = I E, then the upper triangle of E^T T
+    const Matrix3<S> T = mul33(I, E);
+    Matrix3<S> IA;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r <= c; ++r) IA(r, c) = IA(c, r) = E(0, r) * T(0, c) + E(1, r) * T(1, c) + E(2, r) * T(2, c);
+    return RigidInertia(mass, Vector3<S>(hA - mass * d), shiftedRotationalInertia(IA, hA, mass, d));
+  }
+
+  /// The rotational inertia about the point d (same axes) of a body with inertia I about the origin, first
+  /// moment h and mass m: I + h̃ d̃ + d̃ h̃ − m d̃ d̃ (parallel axes). With ã b̃ = b a^T − (a·b) 1 and g = h − m d / 2
+  /// it is the rank-two update I + d g^T + g d^T − 2 (g·d) 1.
+  static Matrix3<S> shiftedRotationalInertia(const Matrix3<S>& I, const Vector3<S>& h, S m, const Vector3<S>& d) {
+    const Vector3<S> g = h - (S(0.5) * m) * d;
+    Matrix3<S> out = I + d * g.transpose() + g * d.transpose();
+    out.diagonal().array() -= S(2) * g.dot(d);
+    return out;
   }
 
   /// 6×6 form.

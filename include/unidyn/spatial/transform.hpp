@@ -65,7 +65,7 @@ struct Transform {
 
   /// Composition: (X_BC * X_AB) = X_AC.
   Transform operator*(const Transform& X_AB) const {
-    return Transform(Matrix3<S>(E * X_AB.E), Vector3<S>(X_AB.r + X_AB.E.transpose() * r));
+    return Transform(mul33(E, X_AB.E), Vector3<S>(X_AB.r + X_AB.E.transpose() * r));
   }
   /// X_BA.
   Transform inverse() const { return Transform(E.transpose(), Vector3<S>(-(E * r))); }

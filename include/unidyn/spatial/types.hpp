@@ -28,4 +28,29 @@ Matrix3<S> skew(const Vector3<S>& a) {
   return m;
 }
 
+/// 3 × 3 products written out column by column: on AVX targets Eigen's own 3 × 3 product vectorises poorly (three
+/// rows do not fill a register) and the rotation products are the inner loops of every recursion.
+/// A B:
+template <typename S>
+Matrix3<S> mul33(const Matrix3<S>& A, const Matrix3<S>& B) {
+  Matrix3<S> C;
+  for (int c = 0; c < 3; ++c) C.col(c) = A.col(0) * B(0, c) + A.col(1) * B(1, c) + A.col(2) * B(2, c);
+  return C;
+}
+/// A^T B:
+template <typename S>
+Matrix3<S> mul33tn(const Matrix3<S>& A, const Matrix3<S>& B) {
+  Matrix3<S> C;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) C(r, c) = A(0, r) * B(0, c) + A(1, r) * B(1, c) + A(2, r) * B(2, c);
+  return C;
+}
+/// A B^T:
+template <typename S>
+Matrix3<S> mul33nt(const Matrix3<S>& A, const Matrix3<S>& B) {
+  Matrix3<S> C;
+  for (int c = 0; c < 3; ++c) C.col(c) = A.col(0) * B(c, 0) + A.col(1) * B(c, 1) + A.col(2) * B(c, 2);
+  return C;
+}
+
 }  // namespace unidyn
