@@ -168,7 +168,7 @@ TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
       CHECK(allocations([&] { reducedInverseDynamics(ws, ta, tp, fe); }) == 0);
       CHECK(allocations([&] { reducedInverseDynamics(ws, ta, tp); }) == 0);
       CHECK(allocations([&] { reducedPassiveForces(ws, tp, ta, fe); }) == 0);
-      CHECK(allocations([&] { passiveVelocityFromMomentum(ws, h, ta); }) == 0);
+      CHECK(allocations([&] { passiveVelocityFromMomentum(ws, ta, h); }) == 0);
       CHECK(allocations([&] { frameTwistsFromMomentum(ws, ta, h); }) == 0);
       CHECK(allocations([&] { generalizedJacobian(m, d, ws, f, ReferenceFrame::Local, Jf); }) == 0);
       CHECK(allocations([&] { (void)reactionNullSpace(ws); }) == 0);

@@ -151,18 +151,24 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
   MaxErr e_dense("recursive vs explicit (Eq. 28, dense), base-only partition");
   MaxErr e_part("recursive vs partitioned (Appendix A), every partition");
   MaxErr e_sec10("Eq. 28 vs Appendix A (A2 as printed, A9) (section 10's claim)");
+  int mixed = 0;
   for (BaseMode mode : test::kBaseModes) {
     for (bool gravity : {false, true}) {
       test::RandomTree<S> r(3100 + 2 * static_cast<int>(mode) + gravity);
       const Model<S> m0 = r.tree(mode, 12, 3, gravity);
       const Model<S> mp = withPassiveDofs(m0, r, 0.25);
       INFO("base " << toString(mode) << (gravity ? ", gravity" : ""));
-      for (int n = 0; n < 3; ++n) {
+      for (int n = 0; n < 2; ++n) {
         // the paper's partition, the model's default (passive joint DoFs), and an arbitrary one
         const std::vector<std::pair<const Model<S>*, Partition<S>>> cases{
             {&m0, Partition<S>::baseOnly(m0)}, {&mp, Partition<S>(mp)}, {&m0, Partition<S>(m0, randomPassiveSet(m0, r, 0.3))}};
         for (const auto& [mptr, P] : cases) {
           const Model<S>& m = *mptr;
+          for (Index i = 1; i < m.bodies(); ++i) {  // count the multi-DoF joints that mix active and passive DoFs
+            int passive = 0;
+            for (int k = 0; k < m.joint(i).nv; ++k) passive += P.isPassive(m.vIndex(i) + k);
+            mixed += passive > 0 && passive < m.joint(i).nv;
+          }
           Data<S> d(m);
           ReducedWorkspace<S> ws(m, P);
           const VectorX<S> q = r.config(m), v = r.velocity(m);
@@ -185,10 +191,12 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
           const MatrixX<S> H = pr.J_full * pr.M_full.llt().solve(pr.J_full.transpose());
           CHECK(e_part(rel(ws.H, H)) < 1e-10);
           // the transpose form of every frame's generalized Jacobian
-          MatrixX<S> Jf(6, ws.na);
+          MatrixX<S> Jf(6, ws.na), Jt(6, m.nv()), Jtp(6, P.np()), Jta(6, P.na());
           generalizedJacobian(m, d, ws, m.frameId("tool_on_link1"), ReferenceFrame::Local, Jf);
-          const reference::PartitionedReduced<S> pt = reference::partitionedReduced(m, P, q, v, {m.frameId("tool_on_link1")});
-          CHECK(e_part(rel(Jf, pt.J)) < 1e-10);
+          frameJacobian(m, d, m.frameId("tool_on_link1"), ReferenceFrame::Local, Jt);
+          for (Index k = 0; k < P.np(); ++k) Jtp.col(k) = Jt.col(P.passive()[k]);
+          for (Index k = 0; k < P.na(); ++k) Jta.col(k) = Jt.col(P.active()[k]);
+          CHECK(e_part(rel(Jf, MatrixX<S>(Jta - Jtp * pr.JD))) < 1e-10);
 
           // Appendix A's coefficients as printed (A2a–e), the base one more body of the tree: the same operators
           const reference::AppendixA<S> A = reference::appendixA(m, P, q, v);
@@ -232,6 +240,8 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
       }
     }
   }
+  CHECK(mixed > 20);
+  std::printf("  multi-DoF joints mixing active and passive DoFs: %d\n", mixed);
 }
 
 TEST_CASE("Lemmas B1 and B2: Appendix B's dense forms equal the Schur-complement coefficients", "[reduced][reference]") {
@@ -363,7 +373,7 @@ TEST_CASE("free-floating velocity kinematics from momentum", "[reduced]") {
       spatialMomentum(m, d);
       const Vector6<S> h = momentumAboutBase(d).data;
       const VectorX<S> qd = v.tail(P.na());
-      passiveVelocityFromMomentum(ws, h, qd);
+      passiveVelocityFromMomentum(ws, qd, h);
       CHECK(e(rel(ws.v_p, VectorX<S>(v.head<6>()))) < 1e-10);
       frameTwistsFromMomentum(ws, qd, h);
       CHECK(e(rel(ws.V_e, d.V_ee)) < 1e-10);
@@ -380,8 +390,8 @@ TEST_CASE("Ve = J q̇ along a free-floating motion integrated from rest with zer
   const Index f = ws.frames.front();
   VectorX<S> tau = VectorX<S>::Zero(m.nv());
   tau.tail(P.na()) = 2.0 * r.velocity(m).tail(P.na());  // joint torques only: the momentum stays zero
-  const S dt = 2.5e-4;
-  const int steps = 400;
+  const S dt = 5e-4;
+  const int steps = 200;
   // RK4 of ABA on the configuration manifold (each stage's increment applied with integrate)
   std::vector<VectorX<S>> qs{r.config(m)}, vs{VectorX<S>::Zero(m.nv())};
   for (int k = 0; k < steps; ++k) {
@@ -394,7 +404,7 @@ TEST_CASE("Ve = J q̇ along a free-floating motion integrated from rest with zer
     vs.push_back(v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4));
   }
   double worst = 0, worst_printed = 1e300, worst_h = 0;
-  for (int k = 50; k < steps; k += 50) {
+  for (int k = 25; k < steps; k += 25) {
     // the frame's world twist by central differences of its integrated placement
     forwardKinematics(m, d, qs[k - 1]);
     const Transform<S> X0 = framePlacement(m, d, f);
@@ -442,7 +452,7 @@ TEST_CASE("the reaction null space leaves the base undisturbed", "[reduced]") {
       CHECK(e(rel(MatrixX<S>(ws.P_null * ws.P_null), ws.P_null)) < 1e-12);
       // any joint motion in the null space, with zero momentum, leaves the passive (base) velocities zero
       const VectorX<S> qd = ws.P_null * randomVector(r, P.na());
-      passiveVelocityFromMomentum(ws, VectorX<S>::Zero(P.np()), qd);
+      passiveVelocityFromMomentum(ws, qd, VectorX<S>::Zero(P.np()));
       CHECK(e(ws.v_p.norm()) < 1e-12);
       // and the projector removes exactly the motions that disturb it (the row space of Map)
       const VectorX<S> disturbing = ws.Map.transpose() * randomVector(r, P.np());

@@ -318,8 +318,8 @@ void reducedPassiveForces(ReducedWorkspace<S>& ws, const Eigen::MatrixBase<P>& v
 /// Free-floating velocity kinematics: the passive velocities that a momentum h = Mp v_p + Map q̇ implies,
 /// v_p = Mp^{-1}(h − Map q̇), into ws.v_p. For the default partition of a 6-DoF base h is the system's spatial
 /// momentum about the base in base coordinates (momentumAboutBase), v_p the base twist Vb.
-template <typename S, typename H, typename Qd>
-void passiveVelocityFromMomentum(ReducedWorkspace<S>& ws, const Eigen::MatrixBase<H>& h, const Eigen::MatrixBase<Qd>& qd_a) {
+template <typename S, typename Qd, typename H>
+void passiveVelocityFromMomentum(ReducedWorkspace<S>& ws, const Eigen::MatrixBase<Qd>& qd_a, const Eigen::MatrixBase<H>& h) {
   if (ws.np == 0) return;
   ws.v_p = h;
   ws.v_p.noalias() -= ws.Map * qd_a;
@@ -327,7 +327,7 @@ void passiveVelocityFromMomentum(ReducedWorkspace<S>& ws, const Eigen::MatrixBas
 }
 
 /// The frames' twists Ve = J q̇ + Jp Mp^{-1} h under momentum h, into ws.V_e (Ve = J q̇ for h = 0).
-template <typename S, typename H, typename Qd>
+template <typename S, typename Qd, typename H>
 void frameTwistsFromMomentum(ReducedWorkspace<S>& ws, const Eigen::MatrixBase<Qd>& qd_a, const Eigen::MatrixBase<H>& h) {
   ws.V_e.noalias() = ws.J * qd_a;
   if (ws.np == 0) return;
