@@ -520,3 +520,22 @@ TEST_CASE("a fixed base is exact (M = Ma, J = Jq) and a heavy free base tends to
     previous = err;
   }
 }
+
+TEST_CASE("the reduced operators are templated on the scalar: long double agrees with double", "[reduced]") {
+  using L = long double;
+  test::RandomTree<S> rd(4000);
+  test::RandomTree<L> rl(4000);  // the same draws, in long double
+  const Model<S> md = rd.tree(BaseMode::FreeFloating, 9, 2, true);
+  const Model<L> ml = rl.tree(BaseMode::FreeFloating, 9, 2, true);
+  Data<S> dd(md);
+  Data<L> dl(ml);
+  ReducedWorkspace<S> wd(md, Partition<S>(md, {0, 1, 2, 3, 4, 5, 8}));
+  ReducedWorkspace<L> wl(ml, Partition<L>(ml, {0, 1, 2, 3, 4, 5, 8}));
+  const VectorX<S> q = rd.config(md), v = rd.velocity(md);
+  reducedOperators(md, dd, wd, q, v);
+  reducedOperators(ml, dl, wl, VectorX<L>(q.cast<L>()), VectorX<L>(v.cast<L>()));
+  CHECK(rel(MatrixX<S>(wl.M.cast<S>()), wd.M) < 1e-12);
+  CHECK(rel(VectorX<S>(wl.C.cast<S>()), wd.C) < 1e-12);
+  CHECK(rel(MatrixX<S>(wl.J.cast<S>()), wd.J) < 1e-12);
+  CHECK(rel(MatrixX<S>(wl.JD.cast<S>()), wd.JD) < 1e-12);
+}
