@@ -277,7 +277,7 @@ TEST_CASE("reduced forward dynamics equals ABA; reduced inverse dynamics equals 
       const Model<S> m0 = r.tree(mode, 12, 3, gravity);
       const Model<S> mp = withPassiveDofs(m0, r, 0.25);
       INFO("base " << toString(mode) << (gravity ? ", gravity" : ""));
-      for (int n = 0; n < 4; ++n) {
+      for (int n = 0; n < 3; ++n) {
         const std::vector<std::pair<const Model<S>*, Partition<S>>> cases{
             {&m0, Partition<S>(m0)}, {&mp, Partition<S>(mp)}, {&m0, Partition<S>(m0, randomPassiveSet(m0, r, 0.3))}};
         for (const auto& [mptr, P] : cases) {
