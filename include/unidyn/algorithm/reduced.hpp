@@ -20,6 +20,11 @@
 /// each column of Map a subtree's composite inertia carried to the base times Φᵢ. [Cp; Ca] is one RNEA pass with
 /// zero accelerations. Mp is factorised once per configuration. Every buffer is in ReducedWorkspace; no call
 /// allocates on the heap. Cost O(n · depth + np² na + np na² + m na np).
+///
+///   ReducedWorkspace<double> ws(model, Partition<double>(model));   // once: every buffer
+///   reducedOperators(model, data, ws, q, v);                        // Mp, Map, Ma, Cp, Ca, JD, M, C, J at (q, v)
+///   reducedForwardDynamics(ws, T, tau_p, fe);                       // ws.qdd_a, ws.vdot_p
+///   reducedInverseDynamics(ws, qdd_a, tau_p, fe);                   // ws.tau_a, ws.vdot_p
 
 #include <string>
 #include <vector>
