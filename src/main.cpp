@@ -15,7 +15,8 @@ namespace {
 using unidyn::cli::Subcommand;
 
 const std::vector<const Subcommand*>& subcommands() {
-  static const std::vector<const Subcommand*> all{&unidyn::cli::info_command, &unidyn::cli::eval_command};
+  static const std::vector<const Subcommand*> all{&unidyn::cli::info_command, &unidyn::cli::eval_command,
+                                                 &unidyn::cli::bench_command};
   return all;
 }
 

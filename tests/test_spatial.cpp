@@ -152,3 +152,17 @@ TEMPLATE_TEST_CASE("exp and log of SO(3) and SE(3)", "[spatial]", double, long d
   const Vector3<S> w = axis * (S(M_PI) - S(1e-9));
   CHECK(std::abs(logSO3<S>(expSO3<S>(w)).norm() - w.norm()) <= S(1e-9));
 }
+
+TEST_CASE("transformInertiaBack is X^T I X for a general symmetric 6x6", "[spatial]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Transform<double> X(expSO3<double>(Vector3<double>(U(rng), U(rng), U(rng))), Vector3<double>(U(rng), U(rng), U(rng)));
+    Matrix6<double> A = Matrix6<double>::NullaryExpr([&] { return U(rng); });
+    const Matrix6<double> I = A * A.transpose();
+    const Matrix6<double> ref = X.toMatrix().transpose() * I * X.toMatrix();
+    const Matrix6<double> out = transformInertiaBack(X, I);
+    CHECK((out - ref).norm() < 1e-12 * ref.norm());
+    CHECK((out - out.transpose()).norm() == 0.0);
+  }
+}

@@ -8,6 +8,18 @@
 
 namespace unidyn {
 
+namespace detail {
+// pa += Ia c + extra, written by three-wide halves (as the transforms that read pa next)
+template <typename S>
+void addArticulatedBias(const Matrix6<S>& Ia, const Motion<S>& c, const Vector6<S>& extra, Force<S>& pa) {
+  const Vector3<S> w = c.angular(), v = c.linear();
+  pa.angular() += Ia.template topLeftCorner<3, 3>() * w + Ia.template topRightCorner<3, 3>() * v +
+                  extra.template head<3>();
+  pa.linear() += Ia.template bottomLeftCorner<3, 3>() * w + Ia.template bottomRightCorner<3, 3>() * v +
+                 extra.template tail<3>();
+}
+}  // namespace detail
+
 /// q̈ = M^{-1} (τ − C q̇ − g + Σ Jᵢ^T fext,ᵢ) into data.qdd. q: nq; v, tau: nv; fext: null or one wrench per body.
 template <typename S, typename Q, typename V, typename T>
 const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
@@ -49,7 +61,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       data.u[i][0] = u;
       if (p < 0) continue;
       Ia_art -= (Dinv * U) * U.transpose();
-      pa.data += Ia_art * data.c[i].data + U * (Dinv * u);
+      detail::addArticulatedBias(Ia_art, data.c[i], Vector6<S>(U * (Dinv * u)), pa);
     } else if (d > 0) {
       const auto Phi = j.Phi.leftCols(d);
       data.U[i].leftCols(d) = Ia * Phi;
@@ -78,9 +90,12 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     const Motion<S> a = data.X_up[i].apply(p < 0 ? a_world : data.A_g[p]) + data.c[i];
     const Index iv = model.vIndex(i);
     if (d == 1) {
-      const S qdd = data.Dinv[i](0, 0) * (data.u[i][0] - data.U[i].col(0).dot(a.data));
+      const auto Ui = data.U[i].col(0);
+      const S Ua = Ui.template head<3>().dot(a.angular()) + Ui.template tail<3>().dot(a.linear());
+      const S qdd = data.Dinv[i](0, 0) * (data.u[i][0] - Ua);
       data.qdd[iv] = qdd;
-      data.A_g[i] = Motion<S>(Vector6<S>(a.data + j.Phi.col(0) * qdd));
+      data.A_g[i] = a + Motion<S>(Vector3<S>(j.Phi.col(0).template head<3>() * qdd),
+                                  Vector3<S>(j.Phi.col(0).template tail<3>() * qdd));
     } else if (d > 0) {
       data.qdd.segment(iv, d).noalias() =
           data.Dinv[i].topLeftCorner(d, d) * (data.u[i].head(d) - data.U[i].leftCols(d).transpose() * a.data);

@@ -46,8 +46,13 @@ const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   for (Index i = N; i-- > 1;) data.Ic[model.parent(i)] += data.Ic[i];
   // F_k = Icᵢ Φ'_k for each DoF k of joint i (the momentum its unit rate gives the subtree)
   const Index nv = model.nv();
-  for (Index k = 0; k < nv; ++k)
-    data.F_base.col(k) = (data.Ic[model.jointOfDof(k)] * Motion<S>(Vector6<S>(data.S_base.col(k)))).data;
+  for (Index k = 0; k < nv; ++k) {
+    // three-wide throughout: a six-wide load of halves just stored three-wide stalls store forwarding
+    const RigidInertia<S>& I = data.Ic[model.jointOfDof(k)];
+    const Vector3<S> w = data.S_base.col(k).template head<3>(), v = data.S_base.col(k).template tail<3>();
+    data.F_base.col(k).template head<3>() = I.I * w + I.h.cross(v);
+    data.F_base.col(k).template tail<3>() = I.mass * v - I.h.cross(w);
+  }
   // M(k, k') = Φ'_k^T F_k' for the DoFs k' of k's subtree: contiguous in depth-first order, so one row block each
   for (Index k = 0; k < nv; ++k) {
     const Index i = model.jointOfDof(k), end_body = model.subtreeEnd(i);

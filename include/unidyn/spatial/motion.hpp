@@ -15,7 +15,10 @@ struct Motion {
 
   Motion() = default;
   explicit Motion(const Vector6<S>& d) : data(d) {}
-  Motion(const Vector3<S>& w, const Vector3<S>& v) { data << w, v; }
+  Motion(const Vector3<S>& w, const Vector3<S>& v) {
+    data.template head<3>() = w;
+    data.template tail<3>() = v;
+  }
   static Motion Zero() { return Motion(Vector6<S>::Zero()); }
 
   auto angular() { return data.template head<3>(); }
@@ -23,12 +26,22 @@ struct Motion {
   auto linear() { return data.template tail<3>(); }
   auto linear() const { return data.template tail<3>(); }
 
-  Motion operator+(const Motion& o) const { return Motion(Vector6<S>(data + o.data)); }
-  Motion operator-(const Motion& o) const { return Motion(Vector6<S>(data - o.data)); }
-  Motion operator-() const { return Motion(Vector6<S>(-data)); }
-  Motion operator*(S s) const { return Motion(Vector6<S>(data * s)); }
-  Motion& operator+=(const Motion& o) { data += o.data; return *this; }
-  Motion& operator-=(const Motion& o) { data -= o.data; return *this; }
+  // Arithmetic by three-wide halves, as the products and cross products write them: a six-wide load of halves
+  // just stored three-wide would stall store forwarding.
+  Motion operator+(const Motion& o) const { return Motion(Vector3<S>(angular() + o.angular()), Vector3<S>(linear() + o.linear())); }
+  Motion operator-(const Motion& o) const { return Motion(Vector3<S>(angular() - o.angular()), Vector3<S>(linear() - o.linear())); }
+  Motion operator-() const { return Motion(Vector3<S>(-angular()), Vector3<S>(-linear())); }
+  Motion operator*(S s) const { return Motion(Vector3<S>(angular() * s), Vector3<S>(linear() * s)); }
+  Motion& operator+=(const Motion& o) {
+    angular() += o.angular();
+    linear() += o.linear();
+    return *this;
+  }
+  Motion& operator-=(const Motion& o) {
+    angular() -= o.angular();
+    linear() -= o.linear();
+    return *this;
+  }
 
   /// Motion cross product, this × m (Featherstone's crm(this) m).
   Motion cross(const Motion& m) const {
@@ -54,7 +67,10 @@ struct Force {
 
   Force() = default;
   explicit Force(const Vector6<S>& d) : data(d) {}
-  Force(const Vector3<S>& n, const Vector3<S>& f) { data << n, f; }
+  Force(const Vector3<S>& n, const Vector3<S>& f) {
+    data.template head<3>() = n;
+    data.template tail<3>() = f;
+  }
   static Force Zero() { return Force(Vector6<S>::Zero()); }
 
   auto angular() { return data.template head<3>(); }
@@ -62,12 +78,22 @@ struct Force {
   auto linear() { return data.template tail<3>(); }
   auto linear() const { return data.template tail<3>(); }
 
-  Force operator+(const Force& o) const { return Force(Vector6<S>(data + o.data)); }
-  Force operator-(const Force& o) const { return Force(Vector6<S>(data - o.data)); }
-  Force operator-() const { return Force(Vector6<S>(-data)); }
-  Force operator*(S s) const { return Force(Vector6<S>(data * s)); }
-  Force& operator+=(const Force& o) { data += o.data; return *this; }
-  Force& operator-=(const Force& o) { data -= o.data; return *this; }
+  // Arithmetic by three-wide halves, as the products and cross products write them: a six-wide load of halves
+  // just stored three-wide would stall store forwarding.
+  Force operator+(const Force& o) const { return Force(Vector3<S>(angular() + o.angular()), Vector3<S>(linear() + o.linear())); }
+  Force operator-(const Force& o) const { return Force(Vector3<S>(angular() - o.angular()), Vector3<S>(linear() - o.linear())); }
+  Force operator-() const { return Force(Vector3<S>(-angular()), Vector3<S>(-linear())); }
+  Force operator*(S s) const { return Force(Vector3<S>(angular() * s), Vector3<S>(linear() * s)); }
+  Force& operator+=(const Force& o) {
+    angular() += o.angular();
+    linear() += o.linear();
+    return *this;
+  }
+  Force& operator-=(const Force& o) {
+    angular() -= o.angular();
+    linear() -= o.linear();
+    return *this;
+  }
 
   /// Power f · V (frame-independent).
   S dot(const Motion<S>& m) const { return data.dot(m.data); }
