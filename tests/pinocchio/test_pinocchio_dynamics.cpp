@@ -23,6 +23,19 @@
 // toPinFext: the bodies a joint carries (fixed-joint bodies appended to it included) moved by their placement in the
 // joint frame and summed. τ, q̈ and M follow mirror.hpp's velocity mapping (free joints: halves swapped, M's rows
 // and columns both). UNIDYN_VERBOSE=1 prints every quantity's error with its place.
+//
+// The reduced operators (algorithm/reduced.hpp) on the free-floating space robots (1, 2, 4, 8 arms, kReducedSamples
+// random configurations each), against dense algebra on Pinocchio's quantities, with the default partition
+// (p: the base's 6 DoFs, a: the arms' joints) applied to Pinocchio's crba M (symmetrised, converted by fromPinM):
+//   Mp, Map, Ma                            the blocks M[p, p], M[p, a], M[a, a]
+//   JD                                     M[p, p]^{-1} M[p, a] (LU)
+//   M (reduced inertia)                    the Schur complement M[a, a] − M[p, a]^T M[p, p]^{-1} M[p, a]
+//   J (generalized Jacobians, LOCAL)       J_q − J_b M_bb^{-1} M_ba of each end-effector, from Pinocchio's LOCAL
+//                                          frame Jacobian (computeJointJacobians + getFrameJacobian, toUJacobian)
+//                                          split into its base (p) and joint (a) columns: ws.J, reduced.hpp's default
+//                                          ReferenceFrame::Local
+//   J LOCAL_WORLD_ALIGNED                  the same from LOCAL_WORLD_ALIGNED, against generalizedJacobian(WorldAligned)
+// to 1e-9 relative, as above.
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
@@ -30,6 +43,8 @@
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/energy.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
@@ -40,6 +55,7 @@
 
 #include "compare.hpp"
 #include "mirror.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/models/space_robot.hpp"
 
 namespace {
@@ -63,6 +79,7 @@ using unidyn::test::toPinV;
 
 constexpr double kTol = 1e-9;
 constexpr int kSamples = 100;
+constexpr int kReducedSamples = 50;
 const Eigen::Vector3d kGravity(0.0, 0.0, -9.81);
 
 Eigen::Matrix<double, 1, 1> scalar(double x) { return Eigen::Matrix<double, 1, 1>(x); }
@@ -148,6 +165,66 @@ struct Family {
   ~Family() { all.print(title); }
 };
 
+// The reduced operators of the default partition against the Schur complement and J_q − J_b M_bb^{-1} M_ba built
+// from Pinocchio's crba and frame Jacobians (see the header).
+Errors compareReduced(const UModel& um, const std::string& name, unsigned seed) {
+  const Mirror mir = unidyn::test::mirror(um);
+  const pinocchio::Model& pm = mir.model;
+  pinocchio::Data pd(pm);
+  UData ud(um);
+  const unidyn::Partition<double> part(um);
+  unidyn::ReducedWorkspace<double> ws(um, part);
+  const std::vector<Index>&p = part.passive(), &a = part.active();
+  const auto& ee = um.endEffectors();
+  REQUIRE(part.isBaseOnly(6));
+  REQUIRE(!ee.empty());
+  unidyn::test::RandomTree<double> rnd(seed);
+  Errors err;
+  pinocchio::Data::Matrix6x Jp(6, pm.nv);
+  MatrixXd Jw(6, part.na());
+  std::cout << name << ": reduced operators, np " << part.np() << ", na " << part.na() << ", " << ee.size()
+            << " end-effectors\n";
+  for (int s = 0; s < kReducedSamples; ++s) {
+    const VectorXd q = rnd.config(um), qp = toPinQ(um, mir, q);
+    const std::string at = name + ", sample " + std::to_string(s);
+    unidyn::reducedInertia(um, ud, ws, q);  // ReferenceFrame::Local
+
+    pinocchio::crba(pm, pd, qp);
+    MatrixXd Mpin = pd.M;
+    Mpin.triangularView<Eigen::StrictlyLower>() = Mpin.transpose().triangularView<Eigen::StrictlyLower>();
+    const MatrixXd Mfull = fromPinM(mir, Mpin);
+    const MatrixXd Mbb = Mfull(p, p), Mba = Mfull(p, a), Maa = Mfull(a, a);
+    const MatrixXd JD = Mbb.partialPivLu().solve(Mba);  // M_bb^{-1} M_ba
+    const MatrixXd M = Maa - Mba.transpose() * JD;
+    err.add("reduced: Mp", ws.Mp, Mbb, at);
+    err.add("reduced: Map", ws.Map, Mba, at);
+    err.add("reduced: Ma", ws.Ma, Maa, at);
+    err.add("reduced: JD = Mbb^-1 Mba", ws.JD, JD, at);
+    err.add("reduced: M (Schur complement)", ws.M, M, at);
+
+    pinocchio::computeJointJacobians(pm, pd, qp);
+    pinocchio::updateFramePlacements(pm, pd);
+    for (size_t e = 0; e < ee.size(); ++e) {
+      const std::string where = at + ", frame " + um.frame(ee[e]).name;
+      for (const auto prf : {pinocchio::LOCAL, pinocchio::LOCAL_WORLD_ALIGNED}) {
+        Jp.setZero();
+        pinocchio::getFrameJacobian(pm, pd, mir.frame_id[static_cast<size_t>(ee[e])], prf, Jp);
+        const MatrixXd Ju = unidyn::test::toUJacobian(mir, Jp);
+        const MatrixXd Jb = Ju(Eigen::all, p), Jq = Ju(Eigen::all, a);
+        const MatrixXd J = Jq - Jb * JD;
+        if (prf == pinocchio::LOCAL) {
+          err.add("reduced: J = Jq - Jb JD, LOCAL", ws.J.middleRows(6 * static_cast<Index>(e), 6), J, where);
+        } else {
+          unidyn::generalizedJacobian(um, ud, ws, ee[e], unidyn::ReferenceFrame::WorldAligned, Jw);
+          err.add("reduced: J = Jq - Jb JD, LOCAL_WORLD_ALIGNED", Jw, J, where);
+        }
+      }
+    }
+  }
+  err.check(name + " (reduced)", kTol, true);
+  return err;
+}
+
 const char* gravityTag(bool g) { return g ? ", gravity" : ", no gravity"; }
 
 void runRandomTrees(BaseMode mode, unsigned seed0) {
@@ -221,5 +298,17 @@ TEST_CASE("dynamics match Pinocchio: the space robots", "[pinocchio][dynamics]")
         fam.run(um, name, 500u + static_cast<unsigned>(arms));
       }
     }
+  }
+}
+
+TEST_CASE("reduced operators match Pinocchio: the free-floating space robots", "[pinocchio][dynamics][reduced]") {
+  Family fam{"space robots, reduced operators (Schur complement of Pinocchio's crba, J_q - J_b M_bb^-1 M_ba)", {}};
+  for (int arms : {1, 2, 4, 8}) {
+    unidyn::models::SpaceRobotOptions opt;
+    opt.arms = arms;
+    opt.base = BaseMode::FreeFloating;
+    const UModel um = unidyn::models::spaceRobot<double>(opt);
+    const std::string name = unidyn::models::spaceRobotName(arms) + ", free-floating base";
+    fam.all.merge(compareReduced(um, name, 700u + static_cast<unsigned>(arms)));
   }
 }
