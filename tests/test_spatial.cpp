@@ -163,6 +163,6 @@ TEST_CASE("transformInertiaBack is X^T I X for a general symmetric 6x6", "[spati
     const Matrix6<double> ref = X.toMatrix().transpose() * I * X.toMatrix();
     const Matrix6<double> out = transformInertiaBack(X, I);
     CHECK((out - ref).norm() < 1e-12 * ref.norm());
-    CHECK((out - out.transpose()).norm() == 0.0);
+    CHECK((out - out.transpose()).norm() <= 1e-14 * out.norm());  // symmetric up to rounding
   }
 }

@@ -7,6 +7,8 @@
 #                          the output against the library called in the test process and against invariants
 #                          (M symmetric positive definite, M qdd + nle = tau, T = v^T M v / 2, momentum, Jacobians
 #                          by finite differences of eval's own placements)
+#   bench                  `bench`: its JSON rows and table on built-in models (shape, zero allocations per call,
+#                          ratios when built with Pinocchio), and every command-line error; times are not checked
 #   eval_robot_<name>      the same on example-robot-data's robots (as cli_robot_<name>), and when Pinocchio's
 #                          URDF reference tool is built (tests/pinocchio), against Pinocchio too
 
@@ -69,4 +71,14 @@ if(NOT UNIDYN_PINOCCHIO_PREFIX)
 elseif(_unidyn_cli_missing)
   list(JOIN _unidyn_cli_missing ", " _list)
   message(STATUS "unidyn: CLI tests on example-robot-data: not found under ${_unidyn_cli_robots}: ${_list}")
+endif()
+
+# `unidyn bench` (built when Google Benchmark was found)
+if(TARGET unidyn_bench_suite)
+  add_executable(test_bench test_bench.cpp)
+  target_link_libraries(test_bench PRIVATE unidyn_catch_main unidyn_dev_flags nlohmann_json::nlohmann_json)
+  target_compile_features(test_bench PRIVATE cxx_std_17)
+  target_compile_definitions(test_bench PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>")
+  add_dependencies(test_bench unidyn_cli)
+  add_test(NAME bench COMMAND test_bench)
 endif()

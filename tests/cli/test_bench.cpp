@@ -1,0 +1,87 @@
+// `unidyn bench`, the benchmark runner, as a separate process: the JSON it prints (one row per model and
+// algorithm, medians, allocations per call, workspace size, Pinocchio's side when the build has it) and every
+// command-line error. Times are not checked (this machine is shared and noisy); their presence and shape are.
+#include <nlohmann/json.hpp>
+
+#include "run.hpp"
+
+using unidyn_cli_test::Run;
+using unidyn_cli_test::runCli;
+using unidyn_cli_test::show;
+using Catch::Matchers::Contains;
+
+namespace {
+
+nlohmann::json benchJson(const std::vector<std::string>& args) {
+  const Run r = runCli(args);
+  INFO(show(args, r));
+  REQUIRE(r.status == 0);
+  return nlohmann::json::parse(r.out);
+}
+
+}  // namespace
+
+TEST_CASE("unidyn bench --json: one row per model and algorithm", "[bench]") {
+  const nlohmann::json j = benchJson({"bench", "space1", "space_robot_2arms", "--algorithms", "aba,crba", "--min-time",
+                                      "0.01", "--repetitions", "1", "--states", "5", "--json"});
+  REQUIRE(j["results"].size() == 4);
+  const std::vector<std::pair<std::string, long>> expected{
+      {"space_robot_1arm", 13}, {"space_robot_1arm", 13}, {"space_robot_2arms", 20}, {"space_robot_2arms", 20}};
+  for (size_t k = 0; k < 4; ++k) {
+    const nlohmann::json& row = j["results"][k];
+    INFO(row.dump());
+    CHECK(row["model"] == expected[k].first);
+    CHECK(row["nv"] == expected[k].second);
+    CHECK(row["algorithm"] == (k % 2 == 0 ? "ABA" : "CRBA"));
+    CHECK(row["unidyn_ns"].get<double>() > 0);
+    CHECK(row["ns_per_dof"].get<double>() * expected[k].second == Approx(row["unidyn_ns"].get<double>()));
+    CHECK(row["data_bytes"].get<long>() > 1000);
+    if (j["pinocchio"].is_null()) {
+      CHECK(row["pinocchio_ns"].is_null());
+      CHECK(row["ratio"].is_null());
+    } else {
+      CHECK(row["pinocchio_ns"].get<double>() > 0);
+      CHECK(row["ratio"].get<double>() == Approx(row["unidyn_ns"].get<double>() / row["pinocchio_ns"].get<double>()));
+    }
+    // zero allocations per call, where the build counts them (not under the sanitizers)
+    if (!row["unidyn_allocs_per_call"].is_null()) CHECK(row["unidyn_allocs_per_call"].get<double>() == 0.0);
+    if (!row["pinocchio_allocs_per_call"].is_null()) CHECK(row["pinocchio_allocs_per_call"].get<double>() == 0.0);
+  }
+}
+
+TEST_CASE("unidyn bench: the table, --no-pinocchio, --base", "[bench]") {
+  const Run r = runCli({"bench", "space2", "--base", "fixed", "--algorithms", "rnea", "--no-pinocchio", "--min-time",
+                        "0.01", "--repetitions", "1", "--states", "3"});
+  INFO(r.out << r.err);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("space_robot_2arms") && Contains("RNEA") && Contains("ns/DoF"));
+  // a fixed base: 14 arm DoFs
+  CHECK_THAT(r.out, Contains("space_robot_2arms      14 RNEA"));
+}
+
+TEST_CASE("unidyn bench: command-line errors", "[bench]") {
+  struct Case {
+    std::vector<std::string> args;
+    int status;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {{"bench", "--algorithms", "aba,fft"}, 2, "unknown algorithm 'fft'"},
+      {{"bench", "--algorithms", ","}, 2, "empty list"},
+      {{"bench", "--min-time", "0"}, 2, "bad --min-time value '0'"},
+      {{"bench", "--min-time", "abc"}, 2, "bad --min-time value 'abc'"},
+      {{"bench", "--repetitions", "2.5"}, 2, "bad --repetitions value '2.5'"},
+      {{"bench", "--states", "0"}, 2, "bad --states value '0'"},
+      {{"bench", "--base", "wobbly"}, 2, "bad --base value 'wobbly'"},
+      {{"bench", "--json", "--frobnicate"}, 2, "unknown option '--frobnicate'"},
+      {{"bench", "--repetitions", "2", "--repetitions", "3"}, 2, "given more than once"},
+      {{"bench", "no_such_robot.urdf"}, 1, "'no_such_robot.urdf' is neither a file nor a known model"},
+  };
+  for (const Case& c : cases) {
+    const Run r = runCli(c.args);
+    INFO(show(c.args, r));
+    CHECK(r.status == c.status);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Contains(c.message));
+  }
+}
