@@ -18,7 +18,13 @@
 //   - the dynamics (compareDynamics), with gravity zero and (0, 0, −9.81), at kDynamicsSamples random states
 //     (q, v, q̈, τ, a wrench per body): rnea and aba, each also with external wrenches, crba, nonLinearEffects,
 //     the generalized gravity, the total spatial momentum (world coordinates, about the origin) and the centroidal
-//     one, kinetic and potential energy, the centre of mass, to 1e-9 relative (errors are ~1e-13).
+//     one, kinetic and potential energy, the centre of mass, to 1e-9 relative (errors are ~1e-13);
+//   - the reduced operators (compareReduced; Baxter, a dual-arm robot, free-floating, its grippers as the
+//     end-effectors) at kSamples states: unidyn's reducedInertia (default partition: p the base's DoFs, a the
+//     joints) against dense algebra on Pinocchio's crba M and frame Jacobians: M[p, p], M[p, a], M[a, a],
+//     JD = M_bb^{-1} M_ba, the Schur complement M_aa − M_ba^T M_bb^{-1} M_ba, and each gripper's generalized
+//     Jacobian J_q − J_b M_bb^{-1} M_ba from its LOCAL (ws.J) and LOCAL_WORLD_ALIGNED (generalizedJacobian) frame
+//     Jacobian split into base (J_b) and joint (J_q) columns, to 1e-9 relative.
 // Conversions (unidyn → Pinocchio), joints matched by NAME:
 //   q   continuous joints (Pinocchio nq = 2): θ → (cos θ, sin θ); planar (x, y, θ) → (x, y, cos θ, sin θ);
 //       free joints identical (p; quaternion x y z w); other joints identical
@@ -55,6 +61,7 @@
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/jacobian.hpp"
 #include "unidyn/algorithm/kinematics.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/io/urdf.hpp"
 #include "unidyn/model/configuration.hpp"
@@ -419,7 +426,8 @@ void addInertia(Errors& err, const unidyn::RigidInertia<double>& I, const json& 
 
 struct Robot {
   const char* name;
-  const char* path;  // under example-robot-data's robots/
+  const char* path;                              // under example-robot-data's robots/
+  std::vector<std::string> end_effectors = {};  // links whose reduced operators are checked (free-floating base)
 };
 
 // The dynamics at kDynamicsSamples random states (the first at the neutral configuration), with the model's gravity
@@ -551,6 +559,84 @@ void compareDynamics(const std::string& path, const std::string& base, const std
             << (m0 > 0.0 ? ", mass welded to the universe " + std::to_string(m0) + " kg" : std::string()) << "\n";
   INFO(name << ": " << inexact << " of " << numbers << " numbers changed crossing JSON");
   CHECK(inexact == 0);
+  err.check(name, kTolDynamics);
+}
+
+// The reduced operators of the default partition (reduced.hpp) at kSamples states (the first at the neutral
+// configuration), the model loaded with `end_effectors` as LoadOptions::end_effectors, against the Schur complement
+// of Pinocchio's crba and J_q − J_b M_bb^{-1} M_ba from its frame Jacobians (BODY frames of the same names).
+void compareReduced(const std::string& path, const std::string& base, const std::string& robot_name,
+                    unidyn::BaseMode mode, const Mapping& map, const std::vector<std::string>& end_effectors,
+                    unsigned seed) {
+  const std::string name = robot_name + ", " + base + " base, reduced operators";
+  const std::string tag = robot_name + "_" + base + "_reduced";
+  unidyn::urdf::LoadOptions opt;
+  opt.base = mode;
+  opt.end_effectors = end_effectors;
+  opt.warning = [](const std::string&) {};  // reported by the kinematics part
+  const UModel um = unidyn::urdf::loadModel(path, opt);
+  UData ud(um);
+  REQUIRE(um.nv() == static_cast<Index>(map.v_to_pin.size()));
+  REQUIRE(um.endEffectors().size() == end_effectors.size());
+  const unidyn::Partition<double> part(um);
+  unidyn::ReducedWorkspace<double> ws(um, part);
+  const std::vector<Index>&p = part.passive(), &a = part.active();
+  REQUIRE(part.np() > 0);
+
+  std::mt19937 rng(seed);
+  std::vector<VectorXd> qs;
+  json samples = json::array();
+  for (int s = 0; s < kSamples; ++s) {
+    qs.push_back(s == 0 ? unidyn::neutral(um) : unidyn::randomConfiguration(um, rng));
+    samples.push_back({{"q", toJson(toPinQ(um, map, qs.back()))}});
+  }
+  const json request = {{"urdf", path},
+                        {"base", base},
+                        {"quantities", json::array({"crba", "jacobians"})},
+                        {"frame_types", json::array({"BODY"})},
+                        {"samples", samples}};
+  const json reply = callReference(request, tag);
+  REQUIRE(reply.at("samples").size() == static_cast<size_t>(kSamples));
+
+  Errors err;
+  MatrixXd Jw(6, part.na());
+  for (int s = 0; s < kSamples; ++s) {
+    const json& rs = reply.at("samples")[static_cast<size_t>(s)];
+    const std::string at = name + ", sample " + std::to_string(s) + (s == 0 ? " (neutral q)" : "");
+    REQUIRE(toVector(rs.at("q")) == toVector(samples[static_cast<size_t>(s)].at("q")));
+    unidyn::reducedInertia(um, ud, ws, qs[static_cast<size_t>(s)]);  // ReferenceFrame::Local
+
+    const MatrixXd Mfull = fromPinM(map, toMatrix(rs.at("crba")));
+    const MatrixXd Mbb = Mfull(p, p), Mba = Mfull(p, a), Maa = Mfull(a, a);
+    const MatrixXd JD = Mbb.partialPivLu().solve(Mba);  // M_bb^{-1} M_ba
+    err.add("Mp", ws.Mp, Mbb, at);
+    err.add("Map", ws.Map, Mba, at);
+    err.add("Ma", ws.Ma, Maa, at);
+    err.add("JD = Mbb^-1 Mba", ws.JD, JD, at);
+    err.add("M (Schur complement)", ws.M, MatrixXd(Maa - Mba.transpose() * JD), at);
+
+    for (size_t e = 0; e < end_effectors.size(); ++e) {
+      const json* pf = nullptr;
+      for (const json& f : rs.at("frames"))
+        if (f.at("name").get<std::string>() == end_effectors[e]) pf = &f;
+      INFO(name << ": no Pinocchio BODY frame '" << end_effectors[e] << "'");
+      REQUIRE(pf);
+      const std::string where = at + ", frame " + end_effectors[e];
+      for (const char* key : {"J_local", "J_local_world_aligned"}) {
+        const MatrixXd Ju = toUJacobian(map, toMatrix(pf->at(key)));
+        const MatrixXd J = Ju(Eigen::all, a) - Ju(Eigen::all, p) * JD;  // J_q − J_b M_bb^{-1} M_ba
+        if (std::string(key) == "J_local") {
+          err.add("J = Jq - Jb JD, LOCAL", ws.J.middleRows(6 * static_cast<Index>(e), 6), J, where);
+        } else {
+          unidyn::generalizedJacobian(um, ud, ws, um.endEffectors()[e], unidyn::ReferenceFrame::WorldAligned, Jw);
+          err.add("J = Jq - Jb JD, LOCAL_WORLD_ALIGNED", Jw, J, where);
+        }
+      }
+    }
+  }
+  std::cout << name << ": " << kSamples << " states, np " << part.np() << ", na " << part.na() << ", end-effectors";
+  for (const std::string& f : end_effectors) std::cout << " " << f;
+  std::cout << "\n";
   err.check(name, kTolDynamics);
 }
 
@@ -732,11 +818,13 @@ void compareRobot(const Robot& robot, unidyn::BaseMode mode, unsigned seed) {
 
   for (bool gravity : {false, true})
     compareDynamics(path, base, robot.name, mode, map, pm, pin_frames, gravity, seed + (gravity ? 2000u : 1000u));
+  if (mode == unidyn::BaseMode::FreeFloating && !robot.end_effectors.empty())
+    compareReduced(path, base, robot.name, mode, map, robot.end_effectors, seed + 3000u);
 }
 
 const Robot kRobots[] = {
     {"Panda", "panda_description/urdf/panda.urdf"},
-    {"Baxter", "baxter_description/urdf/baxter.urdf"},
+    {"Baxter", "baxter_description/urdf/baxter.urdf", {"left_gripper", "right_gripper"}},  // the dual-arm robot
     {"Talos", "talos_data/robots/talos_reduced.urdf"},
     {"UR5", "ur_description/urdf/ur5_robot.urdf"},
     // beyond the four, which have no continuous joints (Pinocchio's (cos θ, sin θ) coordinates). TIAGo and PR2
