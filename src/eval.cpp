@@ -1,6 +1,7 @@
 // `unidyn eval ROBOT.urdf --state STATE.json [--base MODE] [--gravity GX GY GZ] [--frames A,B]`: the dynamics
-// quantities of one state — M, nle, forward and inverse dynamics, momentum, centre of mass, kinetic energy and
-// frame placements and Jacobians — as one JSON object.
+// quantities of one state — M, nle, forward and inverse dynamics, momentum, centre of mass, kinetic energy, the
+// reduced operators of the default partition (algorithm/reduced.hpp) and frame placements, Jacobians and
+// generalized Jacobians — as one JSON object.
 //
 // The state file is judged strictly: a typo in a key, a vector one entry short or a quaternion that is not one
 // would otherwise produce plausible numbers for a different question.
@@ -24,7 +25,9 @@
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/jacobian.hpp"
 #include "unidyn/algorithm/kinematics.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
+#include "unidyn/model/partition.hpp"
 
 namespace unidyn::cli {
 namespace {
@@ -49,9 +52,20 @@ constexpr const char* kUsage =
     "  momentum                total spatial momentum, world coordinates, about the world origin, angular first\n"
     "  com                     centre of mass in the world, 3 (null if the model has no mass)\n"
     "  kinetic_energy          1/2 v^T M v\n"
+    "  active_dofs             the velocity indices of the active DoFs, increasing: the column order of the\n"
+    "                          reduced keys (d of them). The passive DoFs are the base's and those of joints whose\n"
+    "                          force law is not active (the default partition)\n"
+    "  passive_dofs            the velocity indices of the passive DoFs, increasing (the base's DoFs first)\n"
+    "  M_reduced               the reduced inertia over the active DoFs, d x d: the Schur complement\n"
+    "                          Ma - Map^T Mp^-1 Map of M (= M itself with --base fixed and no passive joints)\n"
+    "  disturbance_jacobian    Mp^-1 Map, one row per passive DoF in v order (the base's DoFs, then any passive\n"
+    "                          joints' DoFs) x d; an empty list of rows when nothing is passive (--base fixed)\n"
     "  frames                  for each --frames name, in the order given: position (3, world), rotation (3 x 3,\n"
-    "                          world from frame) and jacobian (6 x nv, world-aligned axes at the frame origin,\n"
-    "                          angular rows first)\n"
+    "                          world from frame), jacobian (6 x nv, world-aligned axes at the frame origin,\n"
+    "                          angular rows first) and generalized_jacobian (6 x d, the same axes and rows:\n"
+    "                          jacobian's active columns - its passive columns x disturbance_jacobian)\n"
+    "M_reduced, disturbance_jacobian and each generalized_jacobian are null, with a warning, where the passive DoFs\n"
+    "cannot be eliminated (Mp or the reduced inertia not positive definite at q).\n"
     "\n"
     "STATE.json is one object with the keys q (nq numbers) and v (nv numbers), and optionally tau and qdd (nv\n"
     "each), in the order `unidyn info ROBOT.urdf --json` reports. With a 6-DoF base (free-floating, free-flying,\n"
@@ -332,6 +346,49 @@ void write(std::ostream& os, const Json& j, int indent) {
   }
 }
 
+// ---- the reduced operators -------------------------------------------------------------------------------
+
+/// The default partition's reduced operators at q: the index sets always; M, JD and the frames' generalized
+/// Jacobians unless the passive DoFs cannot be eliminated there (then `failure` says why).
+struct ReducedOutput {
+  std::vector<Index> passive, active;
+  std::optional<MatrixXd> M, JD;  // d x d, np x d
+  std::vector<MatrixXd> J;        // per frame, 6 x d, world-aligned; empty on failure
+  std::string failure;
+};
+
+ReducedOutput evalReduced(const Model<double>& model, const VectorXd& q, const std::vector<Index>& frames) {
+  ReducedOutput r;
+  // Partition's default rule, applied here too: Partition refuses an empty active set (nv = 0, or a free base
+  // carrying no joints), where the reduction is onto nothing: 0 x 0, np x 0 and 6 x 0
+  for (Index k = 0; k < model.nv(); ++k)
+    (k < model.baseDofs() || !model.isActive(k) ? r.passive : r.active).push_back(k);
+  const Index np = static_cast<Index>(r.passive.size()), na = static_cast<Index>(r.active.size());
+  if (na == 0) {
+    r.M = MatrixXd(0, 0);
+    r.JD = MatrixXd(np, 0);
+    r.J.assign(frames.size(), MatrixXd(6, 0));
+    return r;
+  }
+  const Partition<double> partition(model);
+  r.passive = partition.passive();
+  r.active = partition.active();
+  // the Jacobians world-aligned at the frame origin, angular rows first: as eval's `jacobian`, so that
+  // generalized_jacobian = jacobian[:, active] - jacobian[:, passive] disturbance_jacobian
+  ReducedWorkspace<double> ws(model, partition, frames);  // no frames: the workspace takes the end-effectors
+  Data<double> data(model);
+  try {
+    reducedInertia(model, data, ws, q, ReferenceFrame::WorldAligned);
+  } catch (const ModelError& e) {
+    r.failure = e.what();
+    return r;
+  }
+  r.M = ws.M;
+  r.JD = ws.JD;  // np x na, also for np = 0
+  for (size_t k = 0; k < frames.size(); ++k) r.J.push_back(ws.J.middleRows(6 * static_cast<Index>(k), 6));
+  return r;
+}
+
 int runEval(const std::vector<std::string>& argv) {
   const EvalArgs args = parseEvalArgs(argv);
   const LoadedModel loaded = loadUrdf(args.urdf, args.base, args.gravity);
@@ -346,6 +403,10 @@ int runEval(const std::vector<std::string>& argv) {
   std::optional<VectorXd> qdd, tau;
   if (s.tau) qdd = aba(model, data, s.q, s.v, *s.tau);
   if (s.qdd) tau = rnea(model, data, s.q, s.v, *s.qdd);
+  const ReducedOutput reduced = evalReduced(model, s.q, frames);
+  if (!reduced.failure.empty())
+    std::cerr << "unidyn eval: warning: M_reduced, disturbance_jacobian and generalized_jacobian are null: "
+              << reduced.failure << "\n";
   forwardKinematics(model, data, s.q, s.v);
   const Force<double> momentum = spatialMomentum(model, data);
   const double kinetic = kineticEnergy(model, data);
@@ -363,6 +424,10 @@ int runEval(const std::vector<std::string>& argv) {
   // with no mass there is no centre of mass (0 / 0): say so rather than print a made-up point
   out["com"] = model.totalMass() > 0.0 ? numbers(centerOfMass(model, data), "com") : Json(nullptr);
   out["kinetic_energy"] = number(kinetic, "kinetic_energy");
+  out["active_dofs"] = reduced.active;
+  out["passive_dofs"] = reduced.passive;
+  out["M_reduced"] = reduced.M ? rows(*reduced.M, "M_reduced") : Json(nullptr);
+  out["disturbance_jacobian"] = reduced.JD ? rows(*reduced.JD, "disturbance_jacobian") : Json(nullptr);
   Json frames_out = Json::object();
   MatrixXd J(6, model.nv());
   for (size_t k = 0; k < frames.size(); ++k) {
@@ -374,6 +439,7 @@ int runEval(const std::vector<std::string>& argv) {
     f["position"] = numbers(X.position(), key + "position");
     f["rotation"] = rows(X.rotationMatrix(), key + "rotation");
     f["jacobian"] = rows(J, key + "jacobian");
+    f["generalized_jacobian"] = reduced.J.empty() ? Json(nullptr) : rows(reduced.J[k], key + "generalized_jacobian");
     frames_out[name] = std::move(f);
   }
   out["frames"] = std::move(frames_out);

@@ -2,12 +2,16 @@
 // run by their own ctest entries when example-robot-data is found — on Panda, Baxter, Talos (reduced) and UR5:
 //   - the output against the library called in this process on the same model and state (M, nle, qdd, tau,
 //     momentum, centre of mass, kinetic energy, frame placements and Jacobians);
+//   - the reduced operators against their dense definitions formed here from eval's own M and jacobian outputs
+//     (partitioned by its active_dofs): M_reduced = Ma − Mpaᵀ Mp⁻¹ Mpa, disturbance_jacobian = Mp⁻¹ Mpa,
+//     generalized_jacobian = Ja − Jp · disturbance_jacobian (1e-9 relative);
 //   - invariants of the output alone: M exactly symmetric and positive definite, M qdd + nle = tau both ways
 //     (1e-9 relative), T = ½ vᵀ M v, for a 6-DoF base the momentum from M's base rows, the linear momentum as
 //     m × the centre of mass's velocity and each Jacobian column by central differences of the placements eval
 //     prints at perturbed states (world-aligned, angular rows first);
 //   - when Pinocchio's URDF reference tool is built (tests/pinocchio), eval's output against Pinocchio's (M, nle,
-//     forward and inverse dynamics, momentum, com, kinetic energy, frame placements and Jacobians);
+//     forward and inverse dynamics, momentum, com, kinetic energy, frame placements and Jacobians, and M_reduced,
+//     disturbance_jacobian and generalized_jacobian against the same formed from Pinocchio's CRBA and Jacobians);
 //   - every error case: exit status, nothing on stdout, and a message naming the key and the expected size.
 // UNIDYN_VERBOSE=1 prints the largest error of each comparison.
 //
@@ -203,6 +207,10 @@ void checkShape(const json& out, const Model& model, const State& s, const Setup
   CHECK(out.at("momentum").size() == 6);
   CHECK(out.at("com").size() == 3);
   CHECK(out.at("kinetic_energy").is_number());
+  const size_t na = out.at("active_dofs").size(), np = out.at("passive_dofs").size();
+  CHECK(na + np == static_cast<size_t>(nv));
+  CHECK(out.at("M_reduced").size() == na);
+  CHECK(out.at("disturbance_jacobian").size() == np);
   const json& frames = out.at("frames");
   REQUIRE(frames.size() == setup.frames.size());
   size_t k = 0;
@@ -211,6 +219,7 @@ void checkShape(const json& out, const Model& model, const State& s, const Setup
     CHECK(item.value().at("position").size() == 3);
     CHECK(item.value().at("rotation").size() == 3);
     CHECK(item.value().at("jacobian").size() == 6);
+    CHECK(item.value().at("generalized_jacobian").size() == 6);
   }
 }
 
@@ -300,6 +309,76 @@ void checkInvariants(const json& out, const Model& model, const State& s, Errors
   }
 }
 
+/// The reduced operators formed densely from a whole M (nv × nv): the Schur complement onto `active` (velocity
+/// indices; the rest passive, both increasing) and the disturbance Jacobian Mp⁻¹ Mpa.
+struct DenseReduced {
+  std::vector<Index> passive, active;
+  MatrixXd M, JD;
+  /// Ja − Jp JD of a 6 × nv Jacobian.
+  MatrixXd generalized(const MatrixXd& J) const {
+    MatrixXd Ja(J.rows(), static_cast<Index>(active.size())), Jp(J.rows(), static_cast<Index>(passive.size()));
+    for (size_t k = 0; k < active.size(); ++k) Ja.col(static_cast<Index>(k)) = J.col(active[k]);
+    for (size_t k = 0; k < passive.size(); ++k) Jp.col(static_cast<Index>(k)) = J.col(passive[k]);
+    return Ja - Jp * JD;
+  }
+};
+
+DenseReduced denseReduced(const MatrixXd& M, const std::vector<Index>& active) {
+  DenseReduced r;
+  r.active = active;
+  for (Index k = 0; k < M.rows(); ++k)
+    if (std::find(active.begin(), active.end(), k) == active.end()) r.passive.push_back(k);
+  const Index np = static_cast<Index>(r.passive.size()), na = static_cast<Index>(active.size());
+  MatrixXd Mpp(np, np), Mpa(np, na), Maa(na, na);
+  for (Index i = 0; i < np; ++i)
+    for (Index j = 0; j < np; ++j) Mpp(i, j) = M(r.passive[i], r.passive[j]);
+  for (Index i = 0; i < np; ++i)
+    for (Index j = 0; j < na; ++j) Mpa(i, j) = M(r.passive[i], active[j]);
+  for (Index i = 0; i < na; ++i)
+    for (Index j = 0; j < na; ++j) Maa(i, j) = M(active[i], active[j]);
+  r.JD = np > 0 ? MatrixXd(Mpp.llt().solve(Mpa)) : MatrixXd(0, na);
+  r.M = Maa - Mpa.transpose() * r.JD;
+  return r;
+}
+
+/// eval's reduced operators against their dense definitions from its own M and jacobian outputs; the index sets
+/// against the default partition (the base's DoFs and every DoF whose force law is not active are passive).
+void checkReduced(const json& out, const Model& model, const Setup& setup, Errors& errors) {
+  const Index nv = model.nv();
+  std::vector<Index> passive, active;
+  for (Index k = 0; k < nv; ++k) (k < model.baseDofs() || !model.isActive(k) ? passive : active).push_back(k);
+  CHECK(out.at("active_dofs").get<std::vector<Index>>() == active);
+  CHECK(out.at("passive_dofs").get<std::vector<Index>>() == passive);
+  const Index na = static_cast<Index>(active.size()), np = static_cast<Index>(passive.size());
+  const DenseReduced d = denseReduced(mat(out.at("M"), nv), out.at("active_dofs").get<std::vector<Index>>());
+  const double tol = 1e-9;
+  const auto check = [&](const std::string& what, double e) {
+    INFO(what << ": error " << e);
+    CHECK(e <= tol);
+    errors.add("reduced vs dense from eval's M, " + what, e);
+  };
+  const MatrixXd Mr = mat(out.at("M_reduced"), na);
+  CHECK(Mr == Mr.transpose());
+  check("M_reduced", relErr(Mr, d.M));
+  const MatrixXd JD = mat(out.at("disturbance_jacobian"), na);
+  REQUIRE(JD.rows() == np);
+  check("disturbance_jacobian", relErr(JD, d.JD));
+  if (np == 0) {  // nothing passive: M_reduced is M, no rows of disturbance_jacobian
+    CHECK(out.at("disturbance_jacobian") == json::array());
+    check("M_reduced = M (nothing passive)", relErr(Mr, mat(out.at("M"), nv)));
+  }
+  for (const std::string& name : setup.frames) {
+    INFO("frame " << name);
+    const json& fo = out.at("frames").at(name);
+    const MatrixXd J = mat(fo.at("jacobian"), nv), G = mat(fo.at("generalized_jacobian"), na);
+    check("generalized_jacobian", relErr(G, d.generalized(J)));
+    // and with eval's own disturbance_jacobian
+    DenseReduced own = d;
+    own.JD = JD;
+    check("generalized_jacobian (eval's JD)", relErr(G, own.generalized(J)));
+  }
+}
+
 /// Jacobian columns and the linear momentum by central differences of eval's own outputs at q ⊕ ±ε eₖ (and at
 /// q ⊕ ±ε v for the momentum).
 void checkByFiniteDifferences(const json& out, const Model& model, const State& s, const Setup& setup,
@@ -356,6 +435,7 @@ void checkModel(const Setup& setup, int samples, unsigned seed = 1) {
     checkShape(out, model, s, setup);
     checkAgainstLibrary(out, model, s, setup, errors);
     checkInvariants(out, model, s, errors);
+    checkReduced(out, model, setup, errors);
     if (n == 0) checkByFiniteDifferences(out, model, s, setup, errors);
   }
 }
@@ -452,6 +532,12 @@ void checkAgainstPinocchio(Setup setup, int samples) {
     check("com", relErr(vec(out.at("com")), vec(pin.at("com").at("all_bodies"))));
     const double T = pin.at("kinetic_energy");
     check("kinetic_energy", std::abs(out.at("kinetic_energy").get<double>() - T) / std::max(1.0, T));
+    // the reduced operators against the same formed from Pinocchio's CRBA and Jacobians (in our v order)
+    const DenseReduced dpin = denseReduced(perm.transpose() * Mpin * perm,
+                                           out.at("active_dofs").get<std::vector<Index>>());
+    const Index na = static_cast<Index>(dpin.active.size());
+    check("M_reduced", relErr(mat(out.at("M_reduced"), na), dpin.M));
+    check("disturbance_jacobian", relErr(mat(out.at("disturbance_jacobian"), na), dpin.JD));
     for (const std::string& name : setup.frames) {
       INFO("frame " << name);
       const json* pf = nullptr;
@@ -465,6 +551,7 @@ void checkAgainstPinocchio(Setup setup, int samples) {
       MatrixXd J(6, nv);
       for (Index c = 0; c < nv; ++c) J.col(c) = swapHalves(Jpin.col(perm.indices()[c]));
       check("frame jacobian", relErr(mat(fo.at("jacobian"), nv), J));
+      check("generalized_jacobian", relErr(mat(fo.at("generalized_jacobian"), na), dpin.generalized(J)));
     }
   }
 }
@@ -514,7 +601,8 @@ TEST_CASE("eval: help", "[eval]") {
     CHECK(r.err.empty());
     CHECK_THAT(r.out, StartsWith("usage: unidyn eval ROBOT.urdf --state STATE.json"));
     for (const char* text : {"--base", "free-floating", "--gravity GX GY GZ", "default 0 0 0", "--frames",
-                             "x y z w", "angular first", "moment first", "1e-6", "world-aligned", "kinetic_energy"})
+                             "x y z w", "angular first", "moment first", "1e-6", "world-aligned", "kinetic_energy",
+                             "active_dofs", "M_reduced", "disturbance_jacobian", "generalized_jacobian"})
       CHECK_THAT(r.out, Contains(text));
   }
   CHECK_THAT(runCli({"--help"}).out, Contains("eval"));
@@ -705,7 +793,11 @@ TEST_CASE("eval: keys present follow the state; frames in the order asked; numbe
   std::vector<std::string> keys;
   for (const auto& item : out.items()) keys.push_back(item.key());
   CHECK(keys == std::vector<std::string>{"nq", "nv", "base", "gravity", "M", "nle", "momentum", "com",
-                                         "kinetic_energy", "frames"});
+                                         "kinetic_energy", "active_dofs", "passive_dofs", "M_reduced",
+                                         "disturbance_jacobian", "frames"});
+  std::vector<std::string> frame_keys;
+  for (const auto& item : out.at("frames").at("base").items()) frame_keys.push_back(item.key());
+  CHECK(frame_keys == std::vector<std::string>{"position", "rotation", "jacobian", "generalized_jacobian"});
   // the command line's gravity, exactly; the output's numbers read back as the library's doubles
   CHECK(out.at("gravity") == json::array({0.1, -0.2, -9.81}));
   unidyn::Data<double> d(model);
@@ -736,6 +828,56 @@ TEST_CASE("eval: a massless single link (nv 0)", "[eval]") {
   CHECK(out.at("com").is_null());  // no mass, no centre of mass
   CHECK(out.at("kinetic_energy") == 0.0);
   CHECK(out.at("frames").at("only").at("jacobian") == json(std::vector<json>(6, json::array())));
+  // nothing to reduce onto, nothing to eliminate: empty, not an error
+  CHECK(out.at("active_dofs") == json::array());
+  CHECK(out.at("passive_dofs") == json::array());
+  CHECK(out.at("M_reduced") == json::array());
+  CHECK(out.at("disturbance_jacobian") == json::array());
+  CHECK(out.at("frames").at("only").at("generalized_jacobian") == json(std::vector<json>(6, json::array())));
+}
+
+TEST_CASE("eval: a free-floating body without joints (no active DoFs)", "[eval]") {
+  const TempDir tmp;
+  const std::string urdf = tmp.file("body.urdf", "<robot name=\"r\"><link name=\"body\"><inertial><mass value=\"2\"/>"
+                                                 "<inertia ixx=\"1\" iyy=\"2\" izz=\"3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>"
+                                                 "</inertial></link></robot>");
+  const Setup setup{urdf, "free-floating", Vector3d::Zero(), {"body"}};
+  const json out = evalJson(setup, json{{"q", {0, 0, 0, 0, 0, 0, 1}}, {"v", std::vector<double>(6, 0.1)}});
+  CHECK(out.at("active_dofs") == json::array());
+  CHECK(out.at("passive_dofs") == json::array({0, 1, 2, 3, 4, 5}));
+  CHECK(out.at("M_reduced") == json::array());
+  CHECK(out.at("disturbance_jacobian") == json(std::vector<json>(6, json::array())));  // 6 x 0
+  CHECK(out.at("frames").at("body").at("generalized_jacobian") == json(std::vector<json>(6, json::array())));
+}
+
+TEST_CASE("eval: where the base cannot be eliminated, the reduced keys are null, with a warning", "[eval]") {
+  // three point masses, collinear when the joint is at -pi/2 (not at 0, where the loader checks): the whole system
+  // then has no inertia about that line, Mp is singular
+  const TempDir tmp;
+  const std::string point = "<mass value=\"1\"/><inertia ixx=\"0\" iyy=\"0\" izz=\"0\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>";
+  const std::string urdf = tmp.file(
+      "line.urdf",
+      "<robot name=\"r\"><link name=\"a\"><inertial>" + point + "</inertial></link>"
+      "<link name=\"c\"><inertial><origin xyz=\"1 0 0\"/>" + point + "</inertial></link>"
+      "<joint name=\"f\" type=\"fixed\"><parent link=\"a\"/><child link=\"c\"/></joint>"
+      "<link name=\"b\"><inertial><origin xyz=\"0 1 0\"/>" + point + "</inertial></link>"
+      "<joint name=\"j\" type=\"continuous\"><origin xyz=\"1 0 0\"/><parent link=\"a\"/><child link=\"b\"/>"
+      "<axis xyz=\"0 0 1\"/></joint></robot>");
+  const TempDir st;
+  const std::vector<std::string> args{"eval", urdf, "--base", "free-floating", "--frames", "b", "--state",
+                                      st.file("s.json", json{{"q", {0, 0, 0, 0, 0, 0, 1, -M_PI / 2}},
+                                                             {"v", std::vector<double>(7, 0.0)}}.dump())};
+  const Run r = runCli(args);
+  INFO(show(args, r));
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, StartsWith("unidyn eval: warning: M_reduced, disturbance_jacobian and generalized_jacobian are "
+                               "null: ") && Contains("not positive definite"));
+  const json out = json::parse(r.out);
+  CHECK(out.at("active_dofs") == json::array({6}));
+  CHECK(out.at("M_reduced").is_null());
+  CHECK(out.at("disturbance_jacobian").is_null());
+  CHECK(out.at("frames").at("b").at("generalized_jacobian").is_null());
+  CHECK(out.at("M").size() == 7);  // the rest as always
 }
 
 TEST_CASE("eval: the space robot with a free-floating base", "[eval]") {
