@@ -68,6 +68,7 @@ int runBench(const std::vector<std::string>& args) {
     std::stringstream ss(*a);
     std::string name;
     while (std::getline(ss, name, ',')) {
+      if (name.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected aba, rnea, crba)");
       bench::Algorithm alg;
       try {
         alg = bench::parseAlgorithm(name);
@@ -77,7 +78,7 @@ int runBench(const std::vector<std::string>& args) {
       if (std::find(options.algorithms.begin(), options.algorithms.end(), alg) == options.algorithms.end())
         options.algorithms.push_back(alg);
     }
-    if (options.algorithms.empty()) throw UsageError("--algorithms: empty list (expected aba, rnea, crba)");
+    if (options.algorithms.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected aba, rnea, crba)");
   }
   if (const auto t = p.value("--min-time")) {
     options.min_time = parseNumber(*t, "--min-time value");

@@ -67,7 +67,8 @@ TEST_CASE("unidyn bench: command-line errors", "[bench]") {
   };
   const std::vector<Case> cases{
       {{"bench", "--algorithms", "aba,fft"}, 2, "unknown algorithm 'fft'"},
-      {{"bench", "--algorithms", ","}, 2, "empty list"},
+      {{"bench", "--algorithms", ","}, 2, "empty name in ','"},
+      {{"bench", "--algorithms", ""}, 2, "empty name in ''"},
       {{"bench", "--min-time", "0"}, 2, "bad --min-time value '0'"},
       {{"bench", "--min-time", "abc"}, 2, "bad --min-time value 'abc'"},
       {{"bench", "--repetitions", "2.5"}, 2, "bad --repetitions value '2.5'"},
