@@ -281,15 +281,3 @@ TEST_CASE("linkTransform equals X_J(q) X_T for every joint type and axis", "[bui
       CHECK((fast.r - ref.r).norm() < 1e-14);
     }
 }
-
-TEST_CASE("dofParent walks each DoF's path to the root", "[builder]") {
-  ModelBuilder<S> b = twoLinks();
-  b.addBody("link3", "base", "j3", Joint<S>::spherical(), Transform<S>(), goodInertia());
-  b.addBody("tip", "link3", "j4", Joint<S>::fixed(), Transform<S>(), goodInertia());
-  b.addBody("link4", "tip", "j5", Joint<S>::revolute(Vector3<S>::UnitX()), Transform<S>(), goodInertia());
-  const Model<S> m = b.build();
-  // v: base 0–5, j1 6, j2 7, j3 8–10, j5 11
-  const std::vector<Index> expected{-1, 0, 1, 2, 3, 4, 5, 6, 5, 8, 9, 10};
-  REQUIRE(m.nv() == 12);
-  for (Index k = 0; k < m.nv(); ++k) CHECK(m.dofParent(k) == expected[static_cast<size_t>(k)]);
-}

@@ -5,9 +5,10 @@
 /// Everything is expressed in the base's coordinates, about the base's origin: the body inertias and free modes are
 /// carried there once each, after which a subtree's composite inertia is a plain sum, and each entry of M is one
 /// dot product, M(k, k') = Φ'_k^T (Ic_i' Φ'_k') (primes: base coordinates), visited only for DoF pairs on one path
-/// to the root (the tree's sparsity): k' runs over k's subtree, contiguous in depth-first order. This is the paper's reading of Map literally, each column a subtree's composite
-/// inertia carried to the base times Φᵢ. The base frame, not the world, keeps the lever arms robot-sized, so a base
-/// far from the world origin costs no precision. O(n · depth), no heap.
+/// to the root (the tree's sparsity): k' runs over k's subtree, contiguous in depth-first order. This is the paper's
+/// reading of Map literally, each column a subtree's composite inertia carried to the base times Φᵢ. The base frame,
+/// not the world, keeps the lever arms robot-sized, so a base far from the world origin costs no precision.
+/// O(n · depth), no heap.
 
 #include "unidyn/algorithm/kinematics.hpp"
 

@@ -312,21 +312,6 @@ Model<S> ModelBuilder<S>::build() const {
   }
   for (Index i = 0; i < N; ++i)
     for (int k = 0; k < m.joints_[i].nv; ++k) m.dof_joint_.push_back(i);
-  // each DoF's predecessor on the path to the root: the previous DoF of its own joint, else the last DoF of the
-  // nearest moving ancestor
-  m.dof_parent_.assign(m.nv_, -1);
-  for (Index k = 0; k < m.nv_; ++k) {
-    const Index i = m.dof_joint_[k];
-    if (k > m.v_index_[i]) {
-      m.dof_parent_[k] = k - 1;
-      continue;
-    }
-    for (Index a = m.parent_[i]; a >= 0; a = m.parent_[a])
-      if (m.joints_[a].nv > 0) {
-        m.dof_parent_[k] = m.v_index_[a] + m.joints_[a].nv - 1;
-        break;
-      }
-  }
 
   // force laws: the base's from its mode, joints active unless set otherwise
   m.base_mode_ = base_mode_;

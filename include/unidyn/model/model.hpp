@@ -96,9 +96,6 @@ class Model {
   Index qIndex(Index i) const { return q_index_[i]; }
   Index vIndex(Index i) const { return v_index_[i]; }
   Index jointOfDof(Index k) const { return dof_joint_[k]; }  // which joint owns velocity index k
-  /// The DoF before k on its path to the root (the previous DoF of k's joint, else the last DoF of the nearest
-  /// moving ancestor), −1 at the root: the ancestors of k are dofParent(k), dofParent(dofParent(k)), …
-  Index dofParent(Index k) const { return dof_parent_[k]; }
 
   // per-DoF force laws, rest configuration and limits
   ForceLaw forceLaw(Index k) const { return law_[k]; }
@@ -147,7 +144,7 @@ class Model {
   }
 
   Index nq_ = 0, nv_ = 0;
-  std::vector<Index> parent_, subtree_end_, q_index_, v_index_, dof_joint_, dof_parent_;
+  std::vector<Index> parent_, subtree_end_, q_index_, v_index_, dof_joint_;
   std::vector<std::vector<Index>> children_;
   std::vector<std::string> body_names_, joint_names_;
   std::vector<Joint<S>> joints_;
