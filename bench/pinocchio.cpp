@@ -20,20 +20,6 @@ struct PinocchioCase {
   std::vector<Eigen::VectorXd> q, v, qdd, tau;
 };
 
-template <typename Call>
-void pinLoop(benchmark::State& st, size_t states, Index nv, Call&& call) {
-  size_t k = 0;
-  const std::int64_t before = allocationCount();
-  for (auto _ : st) {
-    call(k);
-    benchmark::ClobberMemory();
-    if (++k == states) k = 0;
-  }
-  const std::int64_t after = allocationCount();
-  st.counters["allocs"] = before < 0 ? -1.0 : static_cast<double>(after - before) / static_cast<double>(st.iterations());
-  st.counters["nv"] = static_cast<double>(nv);
-}
-
 }  // namespace
 
 void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, const Options& options) {
@@ -56,7 +42,7 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
       for (Convention conv : {Convention::LOCAL, Convention::WORLD})
         add(conv == Convention::LOCAL ? "pinocchio" : "pinocchio_world", [c, nv, conv](benchmark::State& st) {
           pinocchio::Data data(c->mirror.model);
-          pinLoop(st, c->q.size(), nv, [&](size_t k) {
+          timeLoop(st, c->q.size(), nv, [&](size_t k) {
             benchmark::DoNotOptimize(pinocchio::aba(c->mirror.model, data, c->q[k], c->v[k], c->tau[k], conv).data());
           });
         });
@@ -64,7 +50,7 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
     case Algorithm::RNEA:
       add("pinocchio", [c, nv](benchmark::State& st) {
         pinocchio::Data data(c->mirror.model);
-        pinLoop(st, c->q.size(), nv, [&](size_t k) {
+        timeLoop(st, c->q.size(), nv, [&](size_t k) {
           benchmark::DoNotOptimize(pinocchio::rnea(c->mirror.model, data, c->q[k], c->v[k], c->qdd[k]).data());
         });
       });
@@ -73,7 +59,7 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
       for (Convention conv : {Convention::LOCAL, Convention::WORLD})
         add(conv == Convention::LOCAL ? "pinocchio" : "pinocchio_world", [c, nv, conv](benchmark::State& st) {
           pinocchio::Data data(c->mirror.model);
-          pinLoop(st, c->q.size(), nv, [&](size_t k) {
+          timeLoop(st, c->q.size(), nv, [&](size_t k) {
             benchmark::DoNotOptimize(pinocchio::crba(c->mirror.model, data, c->q[k], conv).data());
           });
         });

@@ -65,22 +65,6 @@ void configure(benchmark::internal::Benchmark* b, const Options& options) {
 
 namespace {
 
-// Times `call(k)` over the states, cycling; reports allocations per call, nv and the workspace size.
-template <typename Call>
-void timeLoop(benchmark::State& st, size_t states, Index nv, std::size_t bytes, Call&& call) {
-  size_t k = 0;
-  const std::int64_t before = allocationCount();
-  for (auto _ : st) {
-    call(k);
-    benchmark::ClobberMemory();
-    if (++k == states) k = 0;
-  }
-  const std::int64_t after = allocationCount();
-  st.counters["allocs"] = before < 0 ? -1.0 : static_cast<double>(after - before) / static_cast<double>(st.iterations());
-  st.counters["nv"] = static_cast<double>(nv);
-  st.counters["data_bytes"] = static_cast<double>(bytes);
-}
-
 void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& states, Algorithm a,
                     const Options& options) {
   const std::string name = std::string(toString(a)) + "/" + bm.name + "/unidyn";
@@ -91,20 +75,20 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
     const States& s = *states;
     switch (a) {
       case Algorithm::ABA:
-        timeLoop(st, s.q.size(), m.nv(), data.bytes(), [&](size_t k) {
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
           benchmark::DoNotOptimize(aba(m, data, s.q[k], s.v[k], s.tau[k]).data());
         });
         break;
       case Algorithm::RNEA:
-        timeLoop(st, s.q.size(), m.nv(), data.bytes(), [&](size_t k) {
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
           benchmark::DoNotOptimize(rnea(m, data, s.q[k], s.v[k], s.qdd[k]).data());
         });
         break;
       case Algorithm::CRBA:
-        timeLoop(st, s.q.size(), m.nv(), data.bytes(),
-                 [&](size_t k) { benchmark::DoNotOptimize(crba(m, data, s.q[k]).data()); });
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) { benchmark::DoNotOptimize(crba(m, data, s.q[k]).data()); });
         break;
     }
+    st.counters["data_bytes"] = static_cast<double>(data.bytes());
   });
   configure(b, options);
 }

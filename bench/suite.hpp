@@ -76,6 +76,21 @@ void registerPinocchio(const BenchModel& model, const States& states, Algorithm 
 /// the build cannot count them (sanitizers own malloc there).
 std::int64_t allocationCount();
 
+/// The timed loop of every benchmark: `call(k)` over the states, cycling; reports heap allocations per call and nv.
+template <typename Call>
+void timeLoop(benchmark::State& st, size_t states, Index nv, Call&& call) {
+  size_t k = 0;
+  const std::int64_t before = allocationCount();
+  for (auto _ : st) {
+    call(k);
+    benchmark::ClobberMemory();
+    if (++k == states) k = 0;
+  }
+  const std::int64_t after = allocationCount();
+  st.counters["allocs"] = before < 0 ? -1.0 : static_cast<double>(after - before) / static_cast<double>(st.iterations());
+  st.counters["nv"] = static_cast<double>(nv);
+}
+
 /// Bytes held by a Data: the struct and every buffer it owns.
 std::size_t dataBytes(const Data<double>& data);
 
