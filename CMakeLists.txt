@@ -13,6 +13,7 @@ option(UNIDYN_BUILD_EXAMPLES "Build the examples" ${UNIDYN_IS_TOP_LEVEL})
 option(UNIDYN_WERROR "Treat warnings as errors in unidyn's own targets" OFF)
 option(UNIDYN_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 set(UNIDYN_PINOCCHIO_PREFIX "" CACHE PATH "Prefix of a Pinocchio install (e.g. the pin wheel's cmeel.prefix) for cross-checks")
+set(UNIDYN_PLOT_PYTHON "" CACHE FILEPATH "A Python with matplotlib, for the plot test (scripts/plot-schur.py); empty: no plot test")
 
 # ---- the core library: header-only, Eigen only ---------------------------------------------------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

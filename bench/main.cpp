@@ -1,24 +1,37 @@
 // `unidyn_benchmarks`: the model set (Panda fixed; space robots with 1, 2, 4, 8 arms, Baxter and Talos
 // free-floating), ABA, RNEA and CRBA of unidyn and Pinocchio side by side, then a table of medians and ratios.
+// `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M three ways, forward dynamics
+// three ways, the generalized Jacobians) on the space robots with 1 to 8 arms.
 //
 // Google Benchmark's own flags work (--benchmark_filter, --benchmark_repetitions, --benchmark_min_time,
 // --benchmark_out=FILE --benchmark_out_format=json). Ratios use medians when repetitions were asked for
 // (e.g. --benchmark_repetitions=5). UNIDYN_BENCH_JSON=FILE also writes the table as JSON.
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
 #include "suite.hpp"
 
 int main(int argc, char** argv) {
+  // our one flag, taken out before Google Benchmark sees the rest
+  bool schur = false;
+  int kept = 1;
+  for (int k = 1; k < argc; ++k) {
+    if (std::strcmp(argv[k], "--schur") == 0) schur = true;
+    else argv[kept++] = argv[k];
+  }
+  argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   using namespace unidyn::bench;
   std::vector<std::string> missing;
-  const std::vector<BenchModel> models = standardModels(&missing);
+  const std::vector<BenchModel> models = schur ? schurModels() : standardModels(&missing);
   for (const std::string& m : missing) std::cerr << "unidyn_benchmarks: left out: " << m << "\n";
-  registerBenchmarks(models, Options{});
+  Options options;
+  if (schur) options.algorithms = schurAlgorithms();
+  registerBenchmarks(models, options);
 
   benchmark::ConsoleReporter console;
   Collector collector(&console);

@@ -105,4 +105,10 @@ std::vector<BenchModel> standardModels(std::vector<std::string>* missing) {
   return out;
 }
 
+std::vector<BenchModel> schurModels() {
+  std::vector<BenchModel> out;
+  for (int m = 1; m <= 8; ++m) out.push_back(loadBenchModel(models::spaceRobotName(m), BaseMode::FreeFloating));
+  return out;
+}
+
 }  // namespace unidyn::bench

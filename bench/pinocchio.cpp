@@ -1,12 +1,20 @@
-// Pinocchio's side of the suite: ABA, RNEA and CRBA on the identical model, built by the mirror
-// (tests/pinocchio/mirror.hpp), header-only so they compile with the same flags as ours.
+// Pinocchio's side of the suite: ABA, RNEA, CRBA and the Schur-complement counterparts (suite.hpp) on the
+// identical model, built by the mirror (tests/pinocchio/mirror.hpp), header-only so they compile with the same
+// flags as ours.
+
+#include <Eigen/Cholesky>
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/cholesky.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+
+#include <cmath>
 
 #include "pinocchio/mirror.hpp"
 #include "suite.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 
 namespace unidyn::bench {
 
@@ -19,6 +27,75 @@ struct PinocchioCase {
   test::Mirror mirror;
   std::vector<Eigen::VectorXd> q, v, qdd, tau;
 };
+
+// The Schur complement onto the joints from Pinocchio's CRBA (upper triangle of data.M, base block first), by the
+// same kernel as unidyn's schurComplement (detail::schurFactors, schurUpdate), so that the comparison is of the
+// inertia passes. The base block's order (Pinocchio's is linear first) does not change the complement.
+struct PinocchioSchur {
+  Eigen::MatrixXd Mp, Lp, Linv, MapT, Ma, Yt, JDt, M;
+  Eigen::LLT<Eigen::MatrixXd> M_llt;
+  Eigen::VectorXd tp, ta, qdd_a, vdot_p;
+  explicit PinocchioSchur(Index na)
+      : Mp(6, 6), Lp(6, 6), Linv(6, 6), MapT(na, 6), Ma(na, na), Yt(na, 6), JDt(na, 6), M(na, na), M_llt(na), tp(6),
+        ta(na), qdd_a(na), vdot_p(6) {}
+
+  void form(const pinocchio::Data& data) {
+    const Index na = M.rows();
+    Mp = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
+    unidyn::detail::choleskyWithInverse(Mp, Lp, Linv);  // positive definite: the whole robot's inertia at its base
+    MapT = data.M.topRightCorner(6, na).transpose();
+    Ma = data.M.bottomRightCorner(na, na).selfadjointView<Eigen::Upper>();
+    unidyn::detail::schurFactors(Linv, MapT, Yt, JDt);
+    unidyn::detail::schurUpdate(Yt, Ma, M);
+  }
+  // q̈ = M^{-1}(T − C − JD^T (fb − Cp)), V̇b = Mp^{-1}(fb − Cp) − JD q̈, from τ and the nonlinear effects
+  void forward(const Eigen::VectorXd& tau, const Eigen::VectorXd& nle) {
+    const Index na = M.rows();
+    tp = tau.head<6>() - nle.head<6>();
+    ta = tau.tail(na) - nle.tail(na);
+    qdd_a = ta;
+    qdd_a.noalias() -= JDt * tp;
+    M_llt.compute(M);
+    M_llt.solveInPlace(qdd_a);
+    vdot_p = tp;
+    Lp.triangularView<Eigen::Lower>().solveInPlace(vdot_p);
+    Lp.triangularView<Eigen::Lower>().adjoint().solveInPlace(vdot_p);
+    vdot_p.noalias() -= JDt.transpose() * qdd_a;
+  }
+};
+
+// Pinocchio's Schur complement at the first state against unidyn's, in unidyn's joint order: empty when they agree,
+// else why not (a benchmark of the wrong quantity is reported as an error rather than timed).
+std::string checkSchur(const BenchModel& bm, const States& states, const PinocchioCase& c) {
+  const Model<double>& um = *bm.model;
+  const pinocchio::Model& pm = c.mirror.model;
+  if (!(pm.njoints > 1 && pm.joints[1].nv() == 6 && pm.nv > 6))
+    return "the Schur-complement benchmarks need a 6-DoF base carrying joints";
+  std::unique_ptr<ReducedWorkspace<double>> ws;
+  try {
+    ws = std::make_unique<ReducedWorkspace<double>>(um, Partition<double>(um));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  if (ws->np != 6) return "the model has passive joints, which Pinocchio's side does not eliminate";
+  Data<double> ud(um);
+  schurComplement(um, ud, *ws, states.q[0]);
+  pinocchio::Data pd(pm);
+  pinocchio::crba(pm, pd, c.q[0]);
+  PinocchioSchur ps(ws->na);
+  ps.form(pd);
+  double err = 0;
+  for (Index j = 0; j < ws->na; ++j)
+    for (Index i = 0; i < ws->na; ++i) {
+      const Index pi = c.mirror.v_to_pin[static_cast<size_t>(ws->partition.active()[i])] - 6;
+      const Index pj = c.mirror.v_to_pin[static_cast<size_t>(ws->partition.active()[j])] - 6;
+      err = std::max(err, std::abs(ws->M(i, j) - ps.M(pi, pj)));
+    }
+  err /= ws->M.cwiseAbs().maxCoeff();
+  if (!(err <= 1e-9))
+    return "Pinocchio's Schur complement differs from unidyn's by " + std::to_string(err) + " (relative)";
+  return "";
+}
 
 }  // namespace
 
@@ -64,6 +141,56 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
           });
         });
       break;
+    case Algorithm::Schur:
+    case Algorithm::FdReduced: {
+      const std::string problem = checkSchur(bm, states, *c);
+      const bool forward = a == Algorithm::FdReduced;
+      for (Convention conv : {Convention::LOCAL, Convention::WORLD})
+        add(conv == Convention::LOCAL ? "pinocchio" : "pinocchio_world", [c, nv, conv, problem, forward](benchmark::State& st) {
+          if (!problem.empty()) {
+            st.SkipWithError(problem.c_str());
+            return;
+          }
+          pinocchio::Data data(c->mirror.model);
+          PinocchioSchur ps(nv - 6);
+          timeLoop(st, c->q.size(), nv, [&](size_t k) {
+            pinocchio::crba(c->mirror.model, data, c->q[k], conv);
+            ps.form(data);
+            if (forward) {
+              ps.forward(c->tau[k], pinocchio::nonLinearEffects(c->mirror.model, data, c->q[k], c->v[k]));
+              benchmark::DoNotOptimize(ps.qdd_a.data());
+              benchmark::DoNotOptimize(ps.vdot_p.data());
+            } else {
+              benchmark::DoNotOptimize(ps.M.data());
+            }
+          });
+        });
+      break;
+    }
+    case Algorithm::FdCrba:
+      for (Convention conv : {Convention::LOCAL, Convention::WORLD})
+        add(conv == Convention::LOCAL ? "pinocchio" : "pinocchio_world", [c, nv, conv](benchmark::State& st) {
+          pinocchio::Data data(c->mirror.model);
+          Eigen::VectorXd qdd(nv);
+          timeLoop(st, c->q.size(), nv, [&](size_t k) {
+            pinocchio::crba(c->mirror.model, data, c->q[k], conv);
+            qdd = c->tau[k] - pinocchio::nonLinearEffects(c->mirror.model, data, c->q[k], c->v[k]);
+            pinocchio::cholesky::decompose(c->mirror.model, data);  // the tree-sparse L D L^T of data.M
+            pinocchio::cholesky::solve(c->mirror.model, data, qdd);
+            benchmark::DoNotOptimize(qdd.data());
+          });
+        });
+      break;
+    case Algorithm::GenJacobian:
+      add("pinocchio", [c, nv](benchmark::State& st) {
+        pinocchio::Data data(c->mirror.model);
+        timeLoop(st, c->q.size(), nv, [&](size_t k) {
+          benchmark::DoNotOptimize(pinocchio::computeJointJacobians(c->mirror.model, data, c->q[k]).data());
+        });
+      });
+      break;
+    case Algorithm::SchurExplicit:
+      break;  // unidyn's reference path; Pinocchio has no counterpart
   }
 }
 

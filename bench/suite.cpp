@@ -11,16 +11,31 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/model/configuration.hpp"
+#include "unidyn/reference/reduced.hpp"
 
 namespace unidyn::bench {
 
 const std::vector<Algorithm>& allAlgorithms() {
-  static const std::vector<Algorithm> all{Algorithm::ABA, Algorithm::RNEA, Algorithm::CRBA};
+  static const std::vector<Algorithm> all{Algorithm::ABA,           Algorithm::RNEA,      Algorithm::CRBA,
+                                          Algorithm::Schur,         Algorithm::SchurExplicit, Algorithm::FdReduced,
+                                          Algorithm::FdCrba,        Algorithm::GenJacobian};
   return all;
+}
+const std::vector<Algorithm>& standardAlgorithms() {
+  static const std::vector<Algorithm> standard{Algorithm::ABA, Algorithm::RNEA, Algorithm::CRBA};
+  return standard;
+}
+const std::vector<Algorithm>& schurAlgorithms() {
+  static const std::vector<Algorithm> schur{Algorithm::Schur,  Algorithm::SchurExplicit, Algorithm::FdReduced,
+                                            Algorithm::FdCrba, Algorithm::ABA,           Algorithm::GenJacobian};
+  return schur;
 }
 
 const char* toString(Algorithm a) {
@@ -28,19 +43,32 @@ const char* toString(Algorithm a) {
     case Algorithm::ABA: return "ABA";
     case Algorithm::RNEA: return "RNEA";
     case Algorithm::CRBA: return "CRBA";
+    case Algorithm::Schur: return "SCHUR";
+    case Algorithm::SchurExplicit: return "SCHUR_EXPLICIT";
+    case Algorithm::FdReduced: return "FD_REDUCED";
+    case Algorithm::FdCrba: return "FD_CRBA";
+    case Algorithm::GenJacobian: return "GJAC";
   }
   return "?";
 }
 
+namespace {
+std::string lowerCase(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+}  // namespace
+
+std::string algorithmNames() {
+  std::string names;
+  for (Algorithm a : allAlgorithms()) names += (names.empty() ? "" : ", ") + lowerCase(toString(a));
+  return names;
+}
+
 Algorithm parseAlgorithm(const std::string& name) {
-  std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  for (Algorithm a : allAlgorithms()) {
-    std::string n = toString(a);
-    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (lower == n) return a;
-  }
-  throw std::invalid_argument("unknown algorithm '" + name + "' (expected aba, rnea or crba)");
+  for (Algorithm a : allAlgorithms())
+    if (lowerCase(name) == lowerCase(toString(a))) return a;
+  throw std::invalid_argument("unknown algorithm '" + name + "' (expected one of " + algorithmNames() + ")");
 }
 
 States randomStates(const Model<double>& model, int count, unsigned seed) {
@@ -65,6 +93,11 @@ void configure(benchmark::internal::Benchmark* b, const Options& options) {
 
 namespace {
 
+// The default partition's split of a generalized force: the base's part (τp = fb) and the joints' (T).
+struct SplitForces {
+  std::vector<VectorX<double>> tau_p, tau_a;
+};
+
 void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& states, Algorithm a,
                     const Options& options) {
   const std::string name = std::string(toString(a)) + "/" + bm.name + "/unidyn";
@@ -73,6 +106,14 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
     const Model<double>& m = *model;
     Data<double> data(m);
     const States& s = *states;
+    const auto reduced = [&]() -> std::unique_ptr<ReducedWorkspace<double>> {
+      try {
+        return std::make_unique<ReducedWorkspace<double>>(m, Partition<double>(m));
+      } catch (const std::exception& e) {
+        st.SkipWithError(e.what());  // no active DoF (nv = 0, or a free base without joints): nothing to reduce onto
+        return nullptr;
+      }
+    };
     switch (a) {
       case Algorithm::ABA:
         timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
@@ -87,6 +128,63 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
       case Algorithm::CRBA:
         timeLoop(st, s.q.size(), m.nv(), [&](size_t k) { benchmark::DoNotOptimize(crba(m, data, s.q[k]).data()); });
         break;
+      case Algorithm::Schur: {
+        const auto ws = reduced();
+        if (!ws) break;
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+          schurComplement(m, data, *ws, s.q[k]);
+          benchmark::DoNotOptimize(ws->M.data());
+        });
+        break;
+      }
+      case Algorithm::SchurExplicit:
+        if (!reduced()) break;
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+          const MatrixX<double> M = reference::denseSchurComplement(m, s.q[k]);
+          benchmark::DoNotOptimize(M.data());
+        });
+        break;
+      case Algorithm::FdReduced: {
+        const auto ws = reduced();
+        if (!ws) break;
+        SplitForces f;
+        for (const VectorX<double>& tau : s.tau) {
+          f.tau_p.emplace_back(ws->np);
+          f.tau_a.emplace_back(ws->na);
+          ws->partition.split(tau, f.tau_p.back(), f.tau_a.back());
+        }
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+          schurComplement(m, data, *ws, s.q[k]);
+          factorReducedInertia(*ws);
+          reducedBias(m, data, *ws, s.q[k], s.v[k]);
+          reducedForwardDynamics(*ws, f.tau_a[k], f.tau_p[k]);
+          benchmark::DoNotOptimize(ws->qdd_a.data());
+          benchmark::DoNotOptimize(ws->vdot_p.data());
+        });
+        break;
+      }
+      case Algorithm::FdCrba: {
+        Eigen::LLT<MatrixX<double>> llt(m.nv());
+        VectorX<double> qdd(m.nv());
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+          crba(m, data, s.q[k]);
+          qdd = s.tau[k] - nonLinearEffects(m, data, s.q[k], s.v[k]);
+          llt.compute(data.M);
+          llt.solveInPlace(qdd);  // the whole (6 + d) system
+          benchmark::DoNotOptimize(qdd.data());
+        });
+        break;
+      }
+      case Algorithm::GenJacobian: {
+        const auto ws = reduced();
+        if (!ws) break;
+        timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+          generalizedJacobians(m, data, *ws, s.q[k], ReferenceFrame::Local);
+          benchmark::DoNotOptimize(ws->J.data());
+        });
+        st.counters["frames"] = static_cast<double>(ws->m);
+        break;
+      }
     }
     st.counters["data_bytes"] = static_cast<double>(data.bytes());
   });
@@ -136,6 +234,11 @@ std::vector<Row> Collector::rows(const std::vector<BenchModel>& models) const {
   std::vector<Row> out;
   for (const BenchModel& bm : models) {
     const Data<double> data(*bm.model);
+    Index active = -1;
+    try {
+      active = Partition<double>(*bm.model).na();
+    } catch (const std::exception&) {  // no active DoF: left at −1
+    }
     for (Algorithm a : allAlgorithms()) {
       const std::string prefix = std::string(toString(a)) + "/" + bm.name + "/";
       const auto u = samples_.find(prefix + "unidyn");
@@ -144,6 +247,7 @@ std::vector<Row> Collector::rows(const std::vector<BenchModel>& models) const {
       row.model = bm.name;
       row.algorithm = toString(a);
       row.nv = bm.model->nv();
+      row.active_dofs = active;
       row.data_bytes = data.bytes();
       row.unidyn_ns = u->second.ns;
       row.unidyn_allocs = u->second.allocs;
@@ -167,7 +271,7 @@ std::vector<Row> Collector::rows(const std::vector<BenchModel>& models) const {
 std::string formatTable(const std::vector<Row>& rows) {
   std::ostringstream os;
   char line[256];
-  std::snprintf(line, sizeof line, "%-20s %4s %-5s %11s %8s %13s %7s %7s %10s\n", "model", "nv", "algo", "unidyn ns",
+  std::snprintf(line, sizeof line, "%-20s %4s %-14s %11s %8s %13s %7s %7s %10s\n", "model", "nv", "algo", "unidyn ns",
                 "ns/DoF", "Pinocchio ns", "ratio", "allocs", "Data B");
   os << line;
   for (const Row& r : rows) {
@@ -175,7 +279,7 @@ std::string formatTable(const std::vector<Row>& rows) {
     if (r.pinocchio_ns > 0) std::snprintf(pin, sizeof pin, "%.0f", r.pinocchio_ns);
     if (r.ratio() > 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.ratio());
     if (r.unidyn_allocs >= 0) std::snprintf(allocs, sizeof allocs, "%.0f", r.unidyn_allocs);
-    std::snprintf(line, sizeof line, "%-20s %4ld %-5s %11.0f %8.1f %13s %7s %7s %10zu\n", r.model.c_str(),
+    std::snprintf(line, sizeof line, "%-20s %4ld %-14s %11.0f %8.1f %13s %7s %7s %10zu\n", r.model.c_str(),
                   static_cast<long>(r.nv), r.algorithm.c_str(), r.unidyn_ns,
                   r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)), pin, ratio, allocs, r.data_bytes);
     os << line;
@@ -194,6 +298,7 @@ std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
     list.push_back({{"model", r.model},
                     {"algorithm", r.algorithm},
                     {"nv", r.nv},
+                    {"active_dofs", r.active_dofs < 0 ? nlohmann::json(nullptr) : nlohmann::json(r.active_dofs)},
                     {"data_bytes", r.data_bytes},
                     {"unidyn_ns", num(r.unidyn_ns)},
                     {"ns_per_dof", num(r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)))},

@@ -37,14 +37,31 @@ BenchModel loadBenchModel(const std::string& what, BaseMode base);
 /// The model set: Panda fixed, the space robots with 1, 2, 4, 8 arms free-floating, Baxter and Talos
 /// free-floating. Robots whose URDF is not found are left out and named in `missing`.
 std::vector<BenchModel> standardModels(std::vector<std::string>* missing = nullptr);
+/// The Schur-complement set: the space robots with 1 to 8 arms (7 to 56 active DoFs), free-floating.
+std::vector<BenchModel> schurModels();
 
-enum class Algorithm { ABA, RNEA, CRBA };
+/// What is timed. The dynamics: ABA (forward), RNEA (inverse), CRBA (generalized inertia). The Schur-complement
+/// solve (algorithm/reduced.hpp, default partition: the base's DoFs passive):
+///   SCHUR           form M = Ma − Map^T Mp^{-1} Map by the recursive path (schurComplement)
+///                   [Pinocchio: its CRBA, then the same 6 × 6 factorisation and rank-6 update]
+///   SCHUR_EXPLICIT  form M by the explicit path, the paper's dense operator products (reference/reduced.hpp)
+///   FD_REDUCED      forward dynamics by the reduced M and its Cholesky factor (Eqs. 28, 26)
+///                   [Pinocchio: CRBA and nonlinear effects, then the same reduction and solves]
+///   FD_CRBA         forward dynamics by the full (6 + d) generalized inertia, nonlinear effects and Cholesky
+///                   [Pinocchio: CRBA, nonlinear effects and its tree-sparse Cholesky, cholesky::decompose/solve]
+///   GJAC            the generalized Jacobians of every end-effector, J = Jq − Jb JD (Eq. 41; generalizedJacobians)
+///                   [Pinocchio: computeJointJacobians, the target's yardstick: J within 2× of its time]
+enum class Algorithm { ABA, RNEA, CRBA, Schur, SchurExplicit, FdReduced, FdCrba, GenJacobian };
 const std::vector<Algorithm>& allAlgorithms();
-const char* toString(Algorithm a);
-Algorithm parseAlgorithm(const std::string& name);  // "aba", "rnea", "crba" (any case); throws otherwise
+const std::vector<Algorithm>& standardAlgorithms();  // ABA, RNEA, CRBA
+const std::vector<Algorithm>& schurAlgorithms();     // SCHUR, SCHUR_EXPLICIT, FD_REDUCED, FD_CRBA, ABA, GJAC
+const char* toString(Algorithm a);                   // "ABA", …, "SCHUR_EXPLICIT", …
+/// "aba", "rnea", "crba", "schur", "schur_explicit", "fd_reduced", "fd_crba", "gjac" (any case); throws otherwise
+Algorithm parseAlgorithm(const std::string& name);
+std::string algorithmNames();  // that list, for messages
 
 struct Options {
-  std::vector<Algorithm> algorithms = allAlgorithms();
+  std::vector<Algorithm> algorithms = standardAlgorithms();
   bool pinocchio = true;      // also Pinocchio, when built with it
   int states = 100;           // random states cycled through (uniform within limits, velocities in [−1, 1])
   double min_time = 0.0;      // seconds per repetition; 0: Google Benchmark's default (or --benchmark_min_time)
@@ -98,6 +115,7 @@ std::size_t dataBytes(const Data<double>& data);
 struct Row {
   std::string model, algorithm;
   Index nv = 0;
+  Index active_dofs = -1;  // d: the default partition's active DoFs (−1 where it has none)
   std::size_t data_bytes = 0;
   double unidyn_ns = -1, pinocchio_ns = -1;   // medians (or means when a single repetition ran); −1 = not run
   std::string pinocchio_variant;              // which Pinocchio convention gave pinocchio_ns

@@ -9,8 +9,9 @@
 #   UNIDYN_VENV=<dir>       the venv to use or create (default: <repo>/.venv)
 #   UNIDYN_PYTHON=<python>  the interpreter that creates the venv (default: /usr/bin/python3, else python3)
 #
-# Exports UNIDYN_REPO and UNIDYN_PINOCCHIO_PREFIX (the pin wheel's cmeel.prefix, holding Pinocchio's C++
-# library and CMake config), for `cmake -DUNIDYN_PINOCCHIO_PREFIX="$UNIDYN_PINOCCHIO_PREFIX"`.
+# Exports UNIDYN_REPO, UNIDYN_PINOCCHIO_PREFIX (the pin wheel's cmeel.prefix, holding Pinocchio's C++
+# library and CMake config), for `cmake -DUNIDYN_PINOCCHIO_PREFIX="$UNIDYN_PINOCCHIO_PREFIX"`, and
+# UNIDYN_PLOT_PYTHON (the venv's Python, with matplotlib for scripts/plot-schur.py; empty without the venv).
 set -euo pipefail
 
 UNIDYN_REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -49,8 +50,9 @@ else
   echo "setup.sh: warning: dpkg-query not found (not Debian?); not checking system packages" >&2
 fi
 
-# ---- Pinocchio (pin wheel) in a Python venv ----------------------------------------------------------------
+# ---- Pinocchio (pin wheel) and matplotlib in a Python venv -------------------------------------------------
 UNIDYN_PINOCCHIO_PREFIX=""
+UNIDYN_PLOT_PYTHON=""
 if [[ "${UNIDYN_NO_PINOCCHIO:-0}" == "1" ]]; then
   echo "setup.sh: UNIDYN_NO_PINOCCHIO=1, skipping the Pinocchio venv" >&2
 else
@@ -68,13 +70,15 @@ else
   unidyn_setup_check='
 import sys
 from importlib.metadata import version
-import pinocchio
-sys.exit(0 if version("pin") == "4.1.0" and version("example-robot-data") == "6.0.0" else 1)'
+import pinocchio, matplotlib
+sys.exit(0 if version("pin") == "4.1.0" and version("example-robot-data") == "6.0.0" and
+         version("matplotlib") == "3.11.2" else 1)'
   if "$unidyn_setup_py" -c "$unidyn_setup_check" >/dev/null 2>&1; then
-    echo "setup.sh: pin 4.1.0 and example-robot-data 6.0.0 present in $unidyn_setup_venv" >&2
+    echo "setup.sh: pin 4.1.0, example-robot-data 6.0.0 and matplotlib 3.11.2 present in $unidyn_setup_venv" >&2
   else
-    echo "setup.sh: installing pin 4.1.0 and example-robot-data 6.0.0 into $unidyn_setup_venv" >&2
-    "$unidyn_setup_py" -m pip install --disable-pip-version-check pin==4.1.0 example-robot-data==6.0.0 ||
+    echo "setup.sh: installing pin 4.1.0, example-robot-data 6.0.0 and matplotlib 3.11.2 into $unidyn_setup_venv" >&2
+    "$unidyn_setup_py" -m pip install --disable-pip-version-check pin==4.1.0 example-robot-data==6.0.0 \
+      matplotlib==3.11.2 ||
       unidyn_setup_die "pip install into $unidyn_setup_venv failed"
     "$unidyn_setup_py" -c "$unidyn_setup_check" || unidyn_setup_die "pinocchio is still not importable from $unidyn_setup_venv"
   fi
@@ -89,6 +93,7 @@ for key in ("platlib", "purelib"):
         break')"
   [[ -n "$UNIDYN_PINOCCHIO_PREFIX" ]] ||
     unidyn_setup_die "no cmeel.prefix with lib/cmake/pinocchio in the site-packages of $unidyn_setup_venv"
+  UNIDYN_PLOT_PYTHON="$unidyn_setup_py"
 fi
-export UNIDYN_PINOCCHIO_PREFIX
+export UNIDYN_PINOCCHIO_PREFIX UNIDYN_PLOT_PYTHON
 echo "UNIDYN_PINOCCHIO_PREFIX=$UNIDYN_PINOCCHIO_PREFIX"

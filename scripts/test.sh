@@ -30,12 +30,12 @@ configure_build_test() {
 
 failed=()
 configure_build_test build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUNIDYN_WERROR=ON -DUNIDYN_SANITIZE=OFF \
-  "-DUNIDYN_PINOCCHIO_PREFIX=$UNIDYN_PINOCCHIO_PREFIX" || failed+=(build)
+  "-DUNIDYN_PINOCCHIO_PREFIX=$UNIDYN_PINOCCHIO_PREFIX" "-DUNIDYN_PLOT_PYTHON=$UNIDYN_PLOT_PYTHON" || failed+=(build)
 
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 configure_build_test build-asan -DCMAKE_BUILD_TYPE=Debug -DUNIDYN_SANITIZE=ON -DUNIDYN_WERROR=ON \
-  -DUNIDYN_PINOCCHIO_PREFIX= || failed+=(build-asan)
+  -DUNIDYN_PINOCCHIO_PREFIX= -DUNIDYN_PLOT_PYTHON= || failed+=(build-asan)
 
 if ((${#failed[@]})); then
   echo "test.sh: FAILED: ${failed[*]}" >&2

@@ -1,4 +1,5 @@
-// `unidyn bench`: the benchmark runner. Times unidyn's ABA, RNEA and CRBA (and Pinocchio's on the identical model,
+// `unidyn bench`: the benchmark runner. Times unidyn's ABA, RNEA and CRBA, or the Schur-complement set (and
+// Pinocchio's on the identical model,
 // when built with it) with Google Benchmark, and prints medians, ns per DoF, ratios, allocations per call and the
 // workspace size. The suite itself is bench/suite.hpp, shared with the `unidyn_benchmarks` executable.
 
@@ -16,11 +17,13 @@ namespace unidyn::cli {
 namespace {
 
 const char kUsage[] =
-    "usage: unidyn bench [MODEL ...] [--base MODE] [--algorithms LIST] [--no-pinocchio]\n"
+    "usage: unidyn bench [MODEL ...] [--base MODE] [--algorithms LIST | --schur] [--no-pinocchio]\n"
     "                    [--min-time SECONDS] [--repetitions N] [--states N] [--json]\n"
     "\n"
     "Times forward dynamics (ABA), inverse dynamics (RNEA) and the generalized inertia (CRBA) with Google\n"
     "Benchmark, and Pinocchio's on the identical model in the same run when this build has Pinocchio.\n"
+    "With --schur: the Schur-complement solve of the reduced model instead (below), by default on the space\n"
+    "robots with 1 to 8 arms (7 to 56 active DoFs).\n"
     "\n"
     "MODEL is a URDF file or a built-in model: space_robot_1arm, space_robot_2arms, ... space_robot_8arms\n"
     "(or space1 ... space8), and example-robot-data's panda, baxter, talos (reduced), ur5 (found through\n"
@@ -31,7 +34,18 @@ const char kUsage[] =
     "  --base MODE          fixed, free-floating, free-flying, flexible or mobile, for every model (default:\n"
     "                       free-floating for the space robots and, in the standard set, Baxter and Talos;\n"
     "                       fixed otherwise)\n"
-    "  --algorithms LIST    comma-separated, from aba, rnea, crba (default: all three)\n"
+    "  --algorithms LIST    comma-separated, from aba, rnea, crba and the Schur-complement ones (default:\n"
+    "                       aba,rnea,crba):\n"
+    "                         schur           form the reduced inertia M = Ma - Map^T Mp^-1 Map by the recursive\n"
+    "                                         path [Pinocchio: its CRBA plus the same 6 x 6 Schur complement]\n"
+    "                         schur_explicit  form M by the paper's dense operator products (the reference)\n"
+    "                         fd_reduced      forward dynamics by the reduced M and Cholesky [Pinocchio: CRBA,\n"
+    "                                         nonlinear effects, the same reduction]\n"
+    "                         fd_crba         forward dynamics by the full (6 + d) inertia and Cholesky\n"
+    "                                         [Pinocchio: CRBA, nonlinear effects, its sparse Cholesky]\n"
+    "                         gjac            the generalized Jacobians J = Jq - Jb JD of every end-effector\n"
+    "                                         [Pinocchio: computeJointJacobians]\n"
+    "  --schur              the Schur-complement set: schur, schur_explicit, fd_reduced, fd_crba, aba, gjac\n"
     "  --no-pinocchio       time unidyn only\n"
     "  --min-time SECONDS   minimum time per repetition (default 0.1)\n"
     "  --repetitions N      repetitions; the table reports their median (default 3)\n"
@@ -54,6 +68,7 @@ int positiveInt(const std::string& text, const std::string& what) {
 int runBench(const std::vector<std::string>& args) {
   const ParsedArgs p = parseArgs(args, {{"--base", true},
                                         {"--algorithms", true},
+                                        {"--schur"},
                                         {"--no-pinocchio"},
                                         {"--min-time", true},
                                         {"--repetitions", true},
@@ -63,12 +78,15 @@ int runBench(const std::vector<std::string>& args) {
   bench::Options options;
   options.min_time = 0.1;
   options.repetitions = 3;
+  const bool schur = p.has("--schur");
+  if (schur && p.value("--algorithms")) throw UsageError("--schur and --algorithms: give one of them");
+  if (schur) options.algorithms = bench::schurAlgorithms();
   if (const auto a = p.value("--algorithms")) {
     options.algorithms.clear();
     std::stringstream ss(*a);
     std::string name;
     while (std::getline(ss, name, ',')) {
-      if (name.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected aba, rnea, crba)");
+      if (name.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected " + bench::algorithmNames() + ")");
       bench::Algorithm alg;
       try {
         alg = bench::parseAlgorithm(name);
@@ -78,7 +96,7 @@ int runBench(const std::vector<std::string>& args) {
       if (std::find(options.algorithms.begin(), options.algorithms.end(), alg) == options.algorithms.end())
         options.algorithms.push_back(alg);
     }
-    if (options.algorithms.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected aba, rnea, crba)");
+    if (options.algorithms.empty()) throw UsageError("--algorithms: empty name in '" + *a + "' (expected " + bench::algorithmNames() + ")");
   }
   if (const auto t = p.value("--min-time")) {
     options.min_time = parseNumber(*t, "--min-time value");
@@ -92,7 +110,11 @@ int runBench(const std::vector<std::string>& args) {
       p.value("--base") ? std::optional<BaseMode>(parseBaseMode(*p.value("--base"))) : std::nullopt;
 
   std::vector<bench::BenchModel> models;
-  if (p.positional.empty()) {
+  if (p.positional.empty() && schur) {
+    models = bench::schurModels();
+    if (base)
+      for (bench::BenchModel& m : models) m = bench::loadBenchModel(m.name, *base);
+  } else if (p.positional.empty()) {
     std::vector<std::string> missing;
     models = bench::standardModels(&missing);
     for (const std::string& m : missing) std::cerr << "unidyn bench: left out: " << m << "\n";
@@ -148,7 +170,8 @@ int runBench(const std::vector<std::string>&) {
 
 }  // namespace
 
-const Subcommand bench_command{"bench", "time ABA, RNEA and CRBA (side by side with Pinocchio when built with it)",
+const Subcommand bench_command{"bench",
+                               "time ABA, RNEA, CRBA and the Schur-complement solve (beside Pinocchio when built with it)",
                                kUsage, &runBench};
 
 }  // namespace unidyn::cli

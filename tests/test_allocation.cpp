@@ -161,6 +161,10 @@ TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
       INFO("base mode " << toString(mode) << ", np = " << P.np());
       CHECK(allocations([&] { reducedInertia(m, d, ws, q); }) == 0);
       CHECK(allocations([&] { reducedInertia(m, d, ws, q, ReferenceFrame::WorldAligned); }) == 0);
+      CHECK(allocations([&] { disturbanceJacobian(m, d, ws, q); }) == 0);
+      CHECK(allocations([&] { schurComplement(m, d, ws, q); }) == 0);
+      CHECK(allocations([&] { factorReducedInertia(ws); }) == 0);
+      CHECK(allocations([&] { generalizedJacobians(m, d, ws, q); }) == 0);
       CHECK(allocations([&] { reducedBias(m, d, ws, q, v); }) == 0);
       CHECK(allocations([&] { reducedOperators(m, d, ws, q, v); }) == 0);
       CHECK(allocations([&] { reducedForwardDynamics(ws, ta, tp, fe); }) == 0);

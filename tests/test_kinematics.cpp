@@ -161,3 +161,28 @@ TEST_CASE("centre of mass", "[kinematics]") {
     CHECK(relErr(centerOfMass(m, d), Vector3<S>(world.com() + Vector3<S>(1, -2, 3))) < 1e-12);
   }
 }
+
+TEST_CASE("frame Jacobians from the CRBA's base-coordinate free modes equal the world-recursion ones",
+          "[kinematics]") {
+  for (BaseMode mode : test::kBaseModes) {
+    test::RandomTree<S> r(300 + static_cast<int>(mode));
+    const Model<S> m = r.tree(mode, 18, 3);
+    Data<S> d(m), d_base(m);
+    INFO("base mode " << toString(mode));
+    for (int n = 0; n < 10; ++n) {
+      const VectorX<S> q = r.config(m);
+      forwardKinematics(m, d, q);
+      compositeInertiasInBase(m, d_base, q);
+      Matrix6X<S> J(6, m.nv()), J_base(6, m.nv());
+      for (Index f = 0; f < m.frames(); ++f) {
+        INFO("frame " << m.frame(f).name);
+        for (ReferenceFrame rf : {ReferenceFrame::Local, ReferenceFrame::WorldAligned}) {
+          frameJacobian(m, d, f, rf, J);
+          frameJacobianInBase(m, d_base, f, rf, J_base);
+          // the two differ only by rounding: one composes placements from the world, the other from the base
+          CHECK(relErr(J_base, J) < 1e-13);
+        }
+      }
+    }
+  }
+}

@@ -193,10 +193,27 @@ TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduc
           // the transpose form of every frame's generalized Jacobian
           MatrixX<S> Jf(6, ws.na), Jt(6, m.nv()), Jtp(6, P.np()), Jta(6, P.na());
           generalizedJacobian(m, d, ws, m.frameId("tool_on_link1"), ReferenceFrame::Local, Jf);
+          forwardKinematics(m, d, q);  // the reduced operators work in base coordinates, not from the world
           frameJacobian(m, d, m.frameId("tool_on_link1"), ReferenceFrame::Local, Jt);
           for (Index k = 0; k < P.np(); ++k) Jtp.col(k) = Jt.col(P.passive()[k]);
           for (Index k = 0; k < P.na(); ++k) Jta.col(k) = Jt.col(P.active()[k]);
           CHECK(e_part(rel(Jf, MatrixX<S>(Jta - Jtp * pr.JD))) < 1e-10);
+
+          // the parts alone (a fresh workspace each): each fills what it names, to the same values
+          {
+            Data<S> d2(m);
+            ReducedWorkspace<S> w1(m, P), w2(m, P), w3(m, P);
+            disturbanceJacobian(m, d2, w1, q);
+            CHECK(e_part(rel(w1.Mp, pr.Mp)) < 1e-10);
+            CHECK(e_part(rel(w1.Map, pr.Map)) < 1e-10);
+            CHECK(e_part(rel(w1.JD, pr.JD)) < 1e-10);
+            schurComplement(m, d2, w2, q);
+            CHECK(e_part(rel(w2.Ma, pr.Ma)) < 1e-10);
+            CHECK(e_part(rel(w2.M, pr.M)) < 1e-10);
+            generalizedJacobians(m, d2, w3, q, ReferenceFrame::Local);
+            CHECK(e_part(rel(w3.J, pr.J)) < 1e-10);
+            CHECK(w3.M.isZero(0.0));  // not formed
+          }
 
           // Appendix A's coefficients as printed (A2a–e), the base one more body of the tree: the same operators
           const reference::AppendixA<S> A = reference::appendixA(m, P, q, v);

@@ -89,6 +89,24 @@ TEMPLATE_TEST_CASE("inertia transform is consistent with transforming momentum",
   }
 }
 
+TEMPLATE_TEST_CASE("transformBackInto is X^T M X, also in place", "[spatial]", double, long double, float) {
+  using S = TestType;
+  const S t = std::is_same<S, float>::value ? tol<S>() : S(1e-13);
+  test::RandomTree<S> r(6);
+  for (int n = 0; n < 50; ++n) {
+    const RigidInertia<S> MB = r.inertia();
+    const Transform<S> X = r.transform(S(2));
+    const Matrix6<S> expected = X.toMatrix().transpose() * MB.toMatrix() * X.toMatrix();
+    RigidInertia<S> out;
+    MB.transformBackInto(X, out);
+    CHECK(near(out.toMatrix(), expected, t));
+    CHECK(out.I == out.I.transpose());  // symmetric by construction, not to rounding
+    RigidInertia<S> in_place = MB;
+    in_place.transformBackInto(X, in_place);
+    CHECK(near(in_place.toMatrix(), expected, t));
+  }
+}
+
 TEMPLATE_TEST_CASE("inertia parameters, 6x6 form and the paper's block form", "[spatial]", double, long double, float) {
   using S = TestType;
   test::RandomTree<S> r(5);

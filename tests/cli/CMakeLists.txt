@@ -82,3 +82,19 @@ if(TARGET unidyn_bench_suite)
   add_dependencies(test_bench unidyn_cli)
   add_test(NAME bench COMMAND test_bench)
 endif()
+
+# The Schur-complement plot: scripts/plot-schur.py on the JSON of a short `unidyn bench --schur` run, with the
+# Python that scripts/setup.sh gives matplotlib (the project's venv); checks that a PNG comes out
+if(TARGET unidyn_bench_suite AND UNIDYN_PLOT_PYTHON)
+  execute_process(COMMAND "${UNIDYN_PLOT_PYTHON}" -c "import matplotlib" RESULT_VARIABLE _unidyn_mpl
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(_unidyn_mpl EQUAL 0)
+    add_test(NAME plot_schur
+             COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:unidyn_cli> -DPYTHON=${UNIDYN_PLOT_PYTHON}
+                     -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/plot-schur.py -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_schur
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_schur.cmake)
+    message(STATUS "unidyn: plot test with ${UNIDYN_PLOT_PYTHON}")
+  else()
+    message(STATUS "unidyn: plot test disabled (${UNIDYN_PLOT_PYTHON} has no matplotlib)")
+  endif()
+endif()

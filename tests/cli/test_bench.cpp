@@ -3,6 +3,8 @@
 // command-line error. Times are not checked (this machine is shared and noisy); their presence and shape are.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
 #include "run.hpp"
 
 using unidyn_cli_test::Run;
@@ -49,6 +51,41 @@ TEST_CASE("unidyn bench --json: one row per model and algorithm", "[bench]") {
   }
 }
 
+TEST_CASE("unidyn bench --schur --json: the Schur-complement set", "[bench]") {
+  const nlohmann::json j =
+      benchJson({"bench", "space1", "space2", "--schur", "--min-time", "0.01", "--repetitions", "1", "--states", "3", "--json"});
+  const std::vector<std::string> algorithms{"SCHUR", "SCHUR_EXPLICIT", "FD_REDUCED", "FD_CRBA", "ABA", "GJAC"};
+  const std::vector<std::pair<std::string, long>> models{{"space_robot_1arm", 7}, {"space_robot_2arms", 14}};
+  REQUIRE(j["results"].size() == algorithms.size() * models.size());
+  size_t k = 0;
+  for (const auto& [model, d] : models) {
+    std::vector<std::string> seen;
+    for (size_t n = 0; n < algorithms.size(); ++n, ++k) {
+      const nlohmann::json& row = j["results"][k];
+      INFO(row.dump());
+      CHECK(row["model"] == model);
+      CHECK(row["active_dofs"] == d);
+      CHECK(row["nv"] == d + 6);
+      CHECK(row["unidyn_ns"].get<double>() > 0);
+      seen.push_back(row["algorithm"].get<std::string>());
+      const bool explicit_path = row["algorithm"] == "SCHUR_EXPLICIT";
+      // Pinocchio's counterpart for every method but the explicit reference
+      if (j["pinocchio"].is_null() || explicit_path) CHECK(row["pinocchio_ns"].is_null());
+      else CHECK(row["pinocchio_ns"].get<double>() > 0);
+      // zero allocations per call where counted, except the explicit reference (dense temporaries by design)
+      if (!row["unidyn_allocs_per_call"].is_null()) {
+        if (explicit_path) CHECK(row["unidyn_allocs_per_call"].get<double>() > 0);
+        else CHECK(row["unidyn_allocs_per_call"].get<double>() == 0.0);
+      }
+      if (!row["pinocchio_allocs_per_call"].is_null()) CHECK(row["pinocchio_allocs_per_call"].get<double>() == 0.0);
+    }
+    std::sort(seen.begin(), seen.end());
+    std::vector<std::string> expected = algorithms;
+    std::sort(expected.begin(), expected.end());
+    CHECK(seen == expected);
+  }
+}
+
 TEST_CASE("unidyn bench: the table, --no-pinocchio, --base", "[bench]") {
   const Run r = runCli({"bench", "space2", "--base", "fixed", "--algorithms", "rnea", "--no-pinocchio", "--min-time",
                         "0.01", "--repetitions", "1", "--states", "3"});
@@ -67,6 +104,8 @@ TEST_CASE("unidyn bench: command-line errors", "[bench]") {
   };
   const std::vector<Case> cases{
       {{"bench", "--algorithms", "aba,fft"}, 2, "unknown algorithm 'fft'"},
+      {{"bench", "--algorithms", "fft"}, 2, "expected one of aba, rnea, crba, schur, schur_explicit, fd_reduced"},
+      {{"bench", "--schur", "--algorithms", "aba"}, 2, "--schur and --algorithms: give one of them"},
       {{"bench", "--algorithms", ","}, 2, "empty name in ','"},
       {{"bench", "--algorithms", ""}, 2, "empty name in ''"},
       {{"bench", "--min-time", "0"}, 2, "bad --min-time value '0'"},

@@ -14,16 +14,51 @@
 
 namespace unidyn {
 
-/// M(q) into data.M (both triangles). Also: data.X_up; data.X_base (base → body); data.S_base (6 × nv, each DoF's
-/// free mode in base coordinates); data.F_base (6 × nv, Icᵢ times those); data.Ic (each subtree's composite inertia
-/// in base coordinates, about the base origin; Ic[0] = Mp).
+namespace detail {
+
+/// out = X_BC * X_AB (= X_AC), written out element by element: Transform's operator* goes through Eigen's 3 × 3
+/// column expressions, half again as slow, and this is the base → body recursion of CRBA.
+template <typename S>
+void composeInto(const Transform<S>& X_BC, const Transform<S>& X_AB, Transform<S>& out) {
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r)
+      out.E(r, c) = X_BC.E(r, 0) * X_AB.E(0, c) + X_BC.E(r, 1) * X_AB.E(1, c) + X_BC.E(r, 2) * X_AB.E(2, c);
+    out.r[c] = X_AB.r[c] + X_AB.E(0, c) * X_BC.r[0] + X_AB.E(1, c) * X_BC.r[1] + X_AB.E(2, c) * X_BC.r[2];
+  }
+}
+
+}  // namespace detail
+
+/// The composite-rigid-body quantities in base coordinates, everything of CRBA but M itself: data.X_up;
+/// data.X_base (base → body); data.Ic (each subtree's composite inertia in base coordinates, about the base origin;
+/// Ic[0] = Mp); data.S_base (6 × nv, each DoF's free mode in base coordinates); data.F_base (6 × nv, Icᵢ times
+/// those: for a 6-DoF base its joint columns are Map, Eq. 28's subtree inertias carried to the base times Φᵢ).
+/// first_dof: F_base's columns before it are left as they were (the reduced operators of a free base read Mp from
+/// Ic[0] and need only the joints' columns).
 template <typename S, typename Q>
-const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+void compositeInertiasInBase(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, Index first_dof = 0) {
   const Index N = model.bodies();
   // base to tip: placements, base → body transforms, each body's inertia and free modes in base coordinates
   for (Index i = 0; i < N; ++i) {
     const Joint<S>& j = model.joint(i);
-    data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
+    if (j.type == JointType::Revolute && j.axis_index >= 0) {
+      // linkTransform's axis-aligned revolute case written in place (no Transform returned by value): rows b and d
+      // of X_T's rotation turn by θ (by −θ for a negative axis)
+      using std::cos;
+      using std::sin;
+      const Transform<S>& X_T = model.jointPlacement(i);
+      Transform<S>& X_up = data.X_up[i];
+      const S qi = q[model.qIndex(i)], c = cos(qi), s = j.axis_sign * sin(qi);
+      const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
+      for (int col = 0; col < 3; ++col) {
+        X_up.E(a, col) = X_T.E(a, col);
+        X_up.E(b, col) = c * X_T.E(b, col) + s * X_T.E(d, col);
+        X_up.E(d, col) = c * X_T.E(d, col) - s * X_T.E(b, col);
+      }
+      X_up.r = X_T.r;
+    } else {
+      data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
+    }
     const Index p = model.parent(i);
     const Index iv = model.vIndex(i);
     if (p < 0) {
@@ -32,8 +67,12 @@ const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::Matrix
       for (int k = 0; k < j.nv; ++k) data.S_base.col(iv + k) = j.Phi.col(k);
       continue;
     }
-    const Transform<S>& X = data.X_base[i] = p == 0 ? data.X_up[i] : data.X_up[i] * data.X_base[p];
-    data.Ic[i] = model.inertia(i).transformedBack(X);  // X^T Mᵢ X
+    Transform<S>& X = data.X_base[i];
+    if (p == 0)
+      X = data.X_up[i];
+    else
+      detail::composeInto(data.X_up[i], data.X_base[p], X);
+    model.inertia(i).transformBackInto(X, data.Ic[i]);  // X^T Mᵢ X
     if (j.type == JointType::Revolute && j.axis_index >= 0) {
       // Φ' = [ω; r × ω] with ω = E^T (±e_k), a row of E
       const Vector3<S> w = j.axis_sign * X.E.row(j.axis_index).transpose();
@@ -47,19 +86,37 @@ const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   for (Index i = N; i-- > 1;) data.Ic[model.parent(i)] += data.Ic[i];
   // F_k = Icᵢ Φ'_k for each DoF k of joint i (the momentum its unit rate gives the subtree)
   const Index nv = model.nv();
-  for (Index k = 0; k < nv; ++k) {
+  for (Index k = first_dof; k < nv; ++k) {
     // three-wide throughout: a six-wide load of halves just stored three-wide stalls store forwarding
     const RigidInertia<S>& I = data.Ic[model.jointOfDof(k)];
     const Vector3<S> w = data.S_base.col(k).template head<3>(), v = data.S_base.col(k).template tail<3>();
     data.F_base.col(k).template head<3>() = I.I * w + I.h.cross(v);
     data.F_base.col(k).template tail<3>() = I.mass * v - I.h.cross(w);
   }
-  // M(k, k') = Φ'_k^T F_k' for the DoFs k' of k's subtree: contiguous in depth-first order, so one row block each
+}
+
+/// M(q) into data.M (both triangles), and everything compositeInertiasInBase fills.
+template <typename S, typename Q>
+const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  compositeInertiasInBase(model, data, q);
+  const Index nv = model.nv();
+  // M(k, k') = Φ'_k^T F_k' for the DoFs k' of k's subtree: contiguous in depth-first order, so one row block each;
+  // six-term dot products written out (a dynamic-size Eigen product per row block costs more in set-up than in
+  // arithmetic at these sizes)
   for (Index k = 0; k < nv; ++k) {
     const Index i = model.jointOfDof(k), end_body = model.subtreeEnd(i);
-    const Index n = (end_body < model.bodies() ? model.vIndex(end_body) : nv) - k;
-    data.M.col(k).segment(k, n).noalias() = data.F_base.middleCols(k, n).transpose() * data.S_base.col(k);
-    data.M.row(k).segment(k + 1, n - 1) = data.M.col(k).segment(k + 1, n - 1).transpose();
+    const Index end = end_body < model.bodies() ? model.vIndex(end_body) : nv;
+    const S* Sk = data.S_base.col(k).data();
+    const S s0 = Sk[0], s1 = Sk[1], s2 = Sk[2], s3 = Sk[3], s4 = Sk[4], s5 = Sk[5];  // held: M's stores may alias
+    S* Mc = data.M.col(k).data();
+    S* Mr = data.M.data() + k;
+    const Index ld = data.M.outerStride();
+    for (Index k2 = k; k2 < end; ++k2) {
+      const S* f = data.F_base.col(k2).data();
+      const S x = s0 * f[0] + s1 * f[1] + s2 * f[2] + s3 * f[3] + s4 * f[4] + s5 * f[5];
+      Mc[k2] = x;
+      Mr[k2 * ld] = x;
+    }
   }
   return data.M;
 }

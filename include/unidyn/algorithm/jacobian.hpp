@@ -50,6 +50,36 @@ void frameJacobian(const Model<S>& model, const Data<S>& data, Index f, Referenc
   }
 }
 
+/// The same Jacobian from the composite-rigid-body pass's base-coordinate quantities (call compositeInertiasInBase
+/// or crba first, not forwardKinematics): each column is a DoF's free mode Φ' in base coordinates at the base origin,
+/// shifted to the frame origin and rotated into `rf` axes. Used by the reduced operators, whose pass gives Φ' anyway.
+template <typename S, typename Out>
+void frameJacobianInBase(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf,
+                         const Eigen::MatrixBase<Out>& J_) {
+  auto& J = const_cast<Eigen::MatrixBase<Out>&>(J_);
+  J.setZero();
+  const Frame<S>& fr = model.frame(f);
+  const Transform<S> X_f = fr.placement * data.X_base[fr.body];  // base → frame
+  // Local: the frame's axes; WorldAligned: the world's, the base's rotation in the world being X_up[0]'s
+  const Matrix3<S>& E = rf == ReferenceFrame::Local ? X_f.E : data.X_up[0].E;
+  const bool transpose = rf != ReferenceFrame::Local;
+  for (Index j = fr.body; j >= 0; j = model.parent(j)) {
+    const Index c0 = model.vIndex(j);
+    for (int k = 0; k < model.joint(j).nv; ++k) {
+      const auto s = data.S_base.col(c0 + k);
+      const Vector3<S> w = s.template head<3>();
+      const Vector3<S> v = s.template tail<3>() - X_f.r.cross(w);  // the frame origin's velocity, base axes
+      if (transpose) {
+        J.col(c0 + k).template head<3>() = E.transpose() * w;
+        J.col(c0 + k).template tail<3>() = E.transpose() * v;
+      } else {
+        J.col(c0 + k).template head<3>() = E * w;
+        J.col(c0 + k).template tail<3>() = E * v;
+      }
+    }
+  }
+}
+
 namespace detail {
 // A frame acceleration given in the frame's own coordinates, in `rf` coordinates; world-aligned, the linear
 // part is the classical acceleration of the frame origin, R (v̇ + ω × v).

@@ -1,6 +1,6 @@
 #pragma once
 /// The partitioned reduced model of Appendix A (Jain–Rodriguez, Yoshida–Nenchev): the whole system's generalized
-/// inertia and bias (crba, nonLinearEffects) and the frames' Jacobians, split by the index sets of any partition and
+/// inertia and bias (columns of inverse dynamics, nonLinearEffects) and the frames' Jacobians, split by the index sets of any partition and
 /// reduced as in Eqs. A6–A10. Handles passive DoFs anywhere. A reference for tests; allocates freely.
 ///
 /// Appendix A writes the passive block second; here, as everywhere in unidyn, quantities are named by their set, so
@@ -51,7 +51,13 @@ PartitionedReduced<S> partitionedReduced(const Model<S>& model, const Partition<
   if (frames.empty()) frames = model.endEffectors();
   PartitionedReduced<S> r;
   Data<S> d(model);
-  r.M_full = crba(model, d, q);
+  // The generalized inertia column by column from inverse dynamics at rest (M e_k = RNEA(q, 0, e_k) − RNEA(q, 0, 0)):
+  // the fast path's CRBA is not used here, so the two stay independent.
+  const VectorX<S> zero = VectorX<S>::Zero(model.nv());
+  const VectorX<S> at_rest = rnea(model, d, q, zero, zero);
+  r.M_full.resize(model.nv(), model.nv());
+  for (Index k = 0; k < model.nv(); ++k) r.M_full.col(k) = rnea(model, d, q, zero, VectorX<S>::Unit(model.nv(), k)) - at_rest;
+  r.M_full = (S(0.5) * (r.M_full + r.M_full.transpose())).eval();
   r.C_full = nonLinearEffects(model, d, q, v);
   forwardKinematics(model, d, q);
   const Index m = static_cast<Index>(frames.size());

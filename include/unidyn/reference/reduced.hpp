@@ -40,6 +40,26 @@ struct DenseReduced {
   MatrixX<S> Hb_Eq48;    // B Xb Mb^{-1} Xb^T (E − G Xb Mb^{-1} Xb^T) D
 };
 
+/// The inertia terms of the block form (notes section 3) from the dense operators, with the partial base's Φb.
+template <typename S>
+void denseInertiaBlocks(const DenseOperators<S>& op, MatrixX<S>& Mp, MatrixX<S>& Map, MatrixX<S>& Ma) {
+  const MatrixX<S> XbPb = op.Xb * op.Phib;
+  Mp = op.Phib.transpose() * (op.Mb + op.Xb.transpose() * op.Mq * op.Xb) * op.Phib;  // Mp = Mb + Xb^T Mq Xb
+  Map = XbPb.transpose() * op.Mq * op.X * op.Phi;                                  // Map = Xb^T Mq X Φ
+  Ma = op.Phi.transpose() * op.X.transpose() * op.Mq * op.X * op.Phi;              // Ma = Φ^T X^T Mq X Φ
+}
+
+/// The explicit path to the reduced inertia alone, M = Ma − Map^T Mp^{-1} Map (Eq. 28) from the dense operators
+/// (what the benchmark of the explicit path times; denseReduced forms it the same way among everything else).
+template <typename S>
+MatrixX<S> denseSchurComplement(const Model<S>& model, const VectorX<S>& q) {
+  const DenseOperators<S> op = denseOperators(model, q);
+  MatrixX<S> Mp, Map, Ma;
+  denseInertiaBlocks(op, Mp, Map, Ma);
+  if (op.db == 0) return Ma;
+  return Ma - Map.transpose() * Mp.inverse() * Map;
+}
+
 /// Dense reduced model at (q, v) for `frames` (default: the model's end-effectors).
 template <typename S>
 DenseReduced<S> denseReduced(const Model<S>& model, const VectorX<S>& q, const VectorX<S>& v, std::vector<Index> frames = {}) {
@@ -69,10 +89,7 @@ DenseReduced<S> denseReduced(const Model<S>& model, const VectorX<S>& q, const V
   r.a = op.Xb * r.ab + op.X * c;
 
   // the block form
-  const MatrixX<S> XbPb = op.Xb * Phib;
-  r.Mp = Phib.transpose() * (op.Mb + op.Xb.transpose() * op.Mq * op.Xb) * Phib;  // Mp = Mb + Xb^T Mq Xb
-  r.Map = XbPb.transpose() * op.Mq * op.X * op.Phi;                             // Map = Xb^T Mq X Φ
-  r.Ma = op.Phi.transpose() * op.X.transpose() * op.Mq * op.X * op.Phi;         // Ma = Φ^T X^T Mq X Φ
+  denseInertiaBlocks(op, r.Mp, r.Map, r.Ma);
   const VectorX<S> F = op.Mq * r.a + b;
   r.Cp = Phib.transpose() * (op.Mb * r.ab + r.bb + op.Xb.transpose() * F);  // Cp = bb + Xb^T (Mq a + b), notes §3
   r.Ca = op.Phi.transpose() * op.X.transpose() * F;                          // Ca = Φ^T X^T (Mq a + b)

@@ -51,15 +51,36 @@ struct RigidInertia {
   }
   /// Expressed in A-coordinates about A's origin, for this inertia given in B: X^T M X.
   RigidInertia transformedBack(const Transform<S>& X_AB) const {
+    RigidInertia out;
+    transformBackInto(X_AB, out);
+    return out;
+  }
+  /// transformedBack into out (no temporaries: the inner loop of CRBA); out may be *this.
+  /// Rotate (h' = E^T h, I' = E^T I E), then shift the origin from B's to A's, d = −r (parallel axes, as
+  /// shiftedRotationalInertia with g = h' + m r / 2): I_A = I' − r g^T − g r^T + 2 (g·r) 1, h_A = h' + m r.
+  /// Written out element by element: through Eigen's 3 × 3 expressions this costs over twice as much (three
+  /// rows do not fill a vector register, and the symmetric result need only have its 6 entries computed).
+  void transformBackInto(const Transform<S>& X_AB, RigidInertia& out) const {
     const Matrix3<S>& E = X_AB.E;
-    const Vector3<S> hA = E.transpose() * h;  // first moment, A axes, still about B's origin
-    const Vector3<S> d = -X_AB.r;             // A's origin seen from B's origin, A axes
-    // E^T I E, symmetric: T = I E, then the upper triangle of E^T T
-    const Matrix3<S> T = mul33(I, E);
-    Matrix3<S> IA;
-    for (int c = 0; c < 3; ++c)
-      for (int r = 0; r <= c; ++r) IA(r, c) = IA(c, r) = E(0, r) * T(0, c) + E(1, r) * T(1, c) + E(2, r) * T(2, c);
-    return RigidInertia(mass, Vector3<S>(hA - mass * d), shiftedRotationalInertia(IA, hA, mass, d));
+    const Vector3<S>& r = X_AB.r;
+    const S m = mass;
+    S a[3], T[3][3];  // a = E^T h; T = I E (I symmetric: its upper triangle only)
+    for (int c = 0; c < 3; ++c) {
+      a[c] = E(0, c) * h[0] + E(1, c) * h[1] + E(2, c) * h[2];
+      T[0][c] = I(0, 0) * E(0, c) + I(0, 1) * E(1, c) + I(0, 2) * E(2, c);
+      T[1][c] = I(0, 1) * E(0, c) + I(1, 1) * E(1, c) + I(1, 2) * E(2, c);
+      T[2][c] = I(0, 2) * E(0, c) + I(1, 2) * E(1, c) + I(2, 2) * E(2, c);
+    }
+    const S hm = S(0.5) * m;
+    const S g[3] = {a[0] + hm * r[0], a[1] + hm * r[1], a[2] + hm * r[2]};
+    const S gr2 = S(2) * (g[0] * r[0] + g[1] * r[1] + g[2] * r[2]);
+    out.mass = m;
+    for (int c = 0; c < 3; ++c) {
+      out.h[c] = a[c] + m * r[c];
+      for (int k = 0; k <= c; ++k)  // (E^T T)(k, c), shifted
+        out.I(k, c) = out.I(c, k) =
+            E(0, k) * T[0][c] + E(1, k) * T[1][c] + E(2, k) * T[2][c] - r[k] * g[c] - g[k] * r[c] + (k == c ? gr2 : S(0));
+    }
   }
 
   /// The rotational inertia about the point d (same axes) of a body with inertia I about the origin, first
