@@ -29,37 +29,54 @@ struct PinocchioCase {
 };
 
 // The Schur complement onto the joints from Pinocchio's CRBA (upper triangle of data.M, base block first), by the
-// same kernel as unidyn's schurComplement (detail::schurFactors, schurUpdate), so that the comparison is of the
-// inertia passes. The base block's order (Pinocchio's is linear first) does not change the complement.
+// same kernel as unidyn's schurComplement for a free base (detail::freeBaseFactor, FreeBaseFactor::apply,
+// schurUpdate), so that the comparison is of the inertia passes. Pinocchio's base block is linear first: the kernel
+// reads it with the halves swapped (angular first), which leaves the complement as it is; Yt, JDt and vdot_p are in
+// that swapped order.
 struct PinocchioSchur {
-  Eigen::MatrixXd Mp, Lp, Linv, MapT, Ma, Yt, JDt, M;
+  Eigen::MatrixXd Mp, Ma, Yt, JDt, M;
+  unidyn::FreeBaseFactor<double> factor;
   Eigen::LLT<Eigen::MatrixXd> M_llt;
   Eigen::VectorXd tp, ta, qdd_a, vdot_p;
   explicit PinocchioSchur(Index na)
-      : Mp(6, 6), Lp(6, 6), Linv(6, 6), MapT(na, 6), Ma(na, na), Yt(na, 6), JDt(na, 6), M(na, na), M_llt(na), tp(6),
-        ta(na), qdd_a(na), vdot_p(6) {}
+      : Mp(6, 6), Ma(na, na), Yt(na, 6), JDt(na, 6), M(na, na), M_llt(na), tp(6), ta(na), qdd_a(na), vdot_p(6) {}
 
-  void form(const pinocchio::Data& data) {
+  // false if Mp is not positive definite (nothing formed)
+  bool form(const pinocchio::Data& data) {
     const Index na = M.rows();
-    Mp = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
-    unidyn::detail::choleskyWithInverse(Mp, Lp, Linv);  // positive definite: the whole robot's inertia at its base
-    MapT = data.M.topRightCorner(6, na).transpose();
+    const Eigen::MatrixXd Mb = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
+    Mp.topLeftCorner<3, 3>() = Mb.bottomRightCorner<3, 3>();  // angular first
+    Mp.topRightCorner<3, 3>() = Mb.bottomLeftCorner<3, 3>();
+    Mp.bottomLeftCorner<3, 3>() = Mb.topRightCorner<3, 3>();
+    Mp.bottomRightCorner<3, 3>() = Mb.topLeftCorner<3, 3>();
+    if (unidyn::detail::freeBaseFactor(Mp, factor) >= 0) return false;
+    Eigen::Vector3d y1, y2, x1, x2;
+    for (Index c = 0; c < na; ++c) {
+      const auto col = data.M.col(6 + c);  // Map's column: rows 0–2 force, 3–5 moment
+      factor.apply(col.segment<3>(3), col.head<3>(), y1, y2, x1, x2);
+      Yt.row(c).head<3>() = y1.transpose();
+      Yt.row(c).tail<3>() = y2.transpose();
+      JDt.row(c).head<3>() = x1.transpose();
+      JDt.row(c).tail<3>() = x2.transpose();
+    }
     Ma = data.M.bottomRightCorner(na, na).selfadjointView<Eigen::Upper>();
-    unidyn::detail::schurFactors(Linv, MapT, Yt, JDt);
     unidyn::detail::schurUpdate(Yt, Ma, M);
+    return true;
   }
   // q̈ = M^{-1}(T − C − JD^T (fb − Cp)), V̇b = Mp^{-1}(fb − Cp) − JD q̈, from τ and the nonlinear effects
   void forward(const Eigen::VectorXd& tau, const Eigen::VectorXd& nle) {
     const Index na = M.rows();
-    tp = tau.head<6>() - nle.head<6>();
+    tp.head<3>() = tau.segment<3>(3) - nle.segment<3>(3);  // angular first
+    tp.tail<3>() = tau.head<3>() - nle.head<3>();
     ta = tau.tail(na) - nle.tail(na);
     qdd_a = ta;
     qdd_a.noalias() -= JDt * tp;
     M_llt.compute(M);
     M_llt.solveInPlace(qdd_a);
-    vdot_p = tp;
-    Lp.triangularView<Eigen::Lower>().solveInPlace(vdot_p);
-    Lp.triangularView<Eigen::Lower>().adjoint().solveInPlace(vdot_p);
+    Eigen::Vector3d x1, x2;
+    factor.solve(tp.head<3>(), tp.tail<3>(), x1, x2);
+    vdot_p.head<3>() = x1;
+    vdot_p.tail<3>() = x2;
     vdot_p.noalias() -= JDt.transpose() * qdd_a;
   }
 };
@@ -83,7 +100,7 @@ std::string checkSchur(const BenchModel& bm, const States& states, const Pinocch
   pinocchio::Data pd(pm);
   pinocchio::crba(pm, pd, c.q[0]);
   PinocchioSchur ps(ws->na);
-  ps.form(pd);
+  if (!ps.form(pd)) return "Pinocchio's Mp is not positive definite";
   double err = 0;
   for (Index j = 0; j < ws->na; ++j)
     for (Index i = 0; i < ws->na; ++i) {

@@ -147,6 +147,36 @@ TEST_CASE("a passive set whose Mp is singular is reported", "[reduced]") {
   CHECK_THROWS_WITH(reducedInertia(m, d, ws, r.config(m)), Catch::Contains("Mp (2 × 2") && Catch::Contains("not positive definite"));
 }
 
+TEST_CASE("a free base's Mp factor through the centre of mass: G^T G = Mp^{-1}; a singular Mp is reported", "[reduced]") {
+  test::RandomTree<S> r(3002);
+  for (int k = 0; k < 50; ++k) {
+    // a rigid inertia seen from a random origin: c far from it, so I about the origin differs much from I_c
+    const RigidInertia<S> I = r.inertia().transformedBack(r.transform());
+    const Matrix6<S> Mp = I.toMatrix();
+    FreeBaseFactor<S> F;
+    REQUIRE(detail::freeBaseFactor(I.I, I.h, I.mass, F) == -1);
+    Matrix6<S> G = Matrix6<S>::Zero(), X = Matrix6<S>::Zero();  // G and Mp^{-1} column by column
+    Vector3<S> y1, y2, x1, x2;
+    for (int c = 0; c < 6; ++c) {
+      const Vector6<S> e = Vector6<S>::Unit(c);
+      F.apply(e.head<3>(), e.tail<3>(), y1, y2, x1, x2);
+      G.col(c) << y1, y2;
+      X.col(c) << x1, x2;
+    }
+    CHECK(test::relErr(Matrix6<S>(G.transpose() * G * Mp), Matrix6<S>::Identity()) < 1e-12);
+    CHECK(test::relErr(Matrix6<S>(X * Mp), Matrix6<S>::Identity()) < 1e-12);
+    FreeBaseFactor<S> F6;  // the same from the 6 × 6 matrix
+    REQUIRE(detail::freeBaseFactor(Mp, F6) == -1);
+    CHECK(test::relErr(F6.Lc_inv, F.Lc_inv) < 1e-14);
+  }
+  FreeBaseFactor<S> F;
+  CHECK(detail::freeBaseFactor(Matrix3<S>::Identity().eval(), Vector3<S>::Zero().eval(), S(0), F) == 3);  // no mass
+  // a point mass: no rotational inertia about its centre of mass
+  const Vector3<S> c(0.3, -0.2, 0.5);
+  const RigidInertia<S> point = RigidInertia<S>::fromMassComInertia(2.0, c, Matrix3<S>::Zero());
+  CHECK(detail::freeBaseFactor(point.I, point.h, point.mass, F) >= 0);
+}
+
 TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduced][reference]") {
   MaxErr e_dense("recursive vs explicit (Eq. 28, dense), base-only partition");
   MaxErr e_part("recursive vs partitioned (Appendix A), every partition");

@@ -45,6 +45,31 @@
 
 namespace unidyn {
 
+/// The factor of a 6-DoF base's Mp, the whole system's rigid inertia at the base origin, through its centre of mass
+/// c = h / m: Mp = [1 c̃; 0 1] diag(I_c, m 1) [1 0; c̃^T 1], I_c = I + h̃ h̃ / m (the rotational inertia about c), so
+/// Mp^{-1} = G^T G with G = [L_c^{-1}  −L_c^{-1} c̃; 0  m^{-1/2} 1] and L_c L_c^T = I_c. A 3 × 3 factor instead of
+/// a 6 × 6 one (detail::freeBaseFactor forms it).
+template <typename S>
+struct FreeBaseFactor {
+  Matrix3<S> Lc_inv = Matrix3<S>::Zero();  // L_c^{-1}, lower
+  Vector3<S> c = Vector3<S>::Zero();       // centre of mass, base coordinates
+  S inv_m = S(0), inv_sqrt_m = S(0);
+
+  /// y = G [n; f] (a row of Yt: y·y' = [n; f]^T Mp^{-1} [n'; f']) and x = Mp^{-1} [n; f] = G^T y.
+  void apply(const Vector3<S>& n, const Vector3<S>& f, Vector3<S>& y1, Vector3<S>& y2, Vector3<S>& x1,
+             Vector3<S>& x2) const {
+    y1 = Lc_inv * (n - c.cross(f));
+    y2 = inv_sqrt_m * f;
+    x1 = Lc_inv.transpose() * y1;
+    x2 = inv_m * f + c.cross(x1);
+  }
+  /// Mp^{-1} [n; f] alone.
+  void solve(const Vector3<S>& n, const Vector3<S>& f, Vector3<S>& x1, Vector3<S>& x2) const {
+    x1 = Lc_inv.transpose() * (Lc_inv * (n - c.cross(f)));
+    x2 = inv_m * f + c.cross(x1);
+  }
+};
+
 /// Every buffer of the reduced operators, for one model, one partition and one list of frames.
 template <typename S>
 struct ReducedWorkspace {
@@ -119,8 +144,9 @@ struct ReducedWorkspace {
   MatrixX<S> Mp, Map, Ma;  // np × np, np × na, na × na
   VectorX<S> Cp, Ca;       // np, na
   // the reduction
-  MatrixX<S> Lp;                  // Mp = L L^T, L lower (np × np)
-  MatrixX<S> Linv;                // L^{-1}, np × np (lower)
+  MatrixX<S> Lp;                  // Mp = L L^T, L lower (np × np); not formed for free_base, which uses mp_factor
+  MatrixX<S> Linv;                // L^{-1}, np × np (lower); likewise
+  FreeBaseFactor<S> mp_factor;    // free_base: Mp^{-1} = G^T G through the centre of mass (freeBaseFactor)
   MatrixX<S> MapT, Yt, JDt;       // Map^T, (L^{-1} Map)^T, JD^T: na × np, so the products below run down columns
   MatrixX<S> JD;                  // disturbance Jacobian Mp^{-1} Map, np × na (Eq. 38)
   MatrixX<S> M;                   // Ma − Map^T Mp^{-1} Map, na × na (Eq. 28), both triangles
@@ -198,13 +224,52 @@ Index choleskyWithInverse(const MatrixX<S>& Mp, MatrixX<S>& L, MatrixX<S>& Linv)
   return failed;
 }
 
+/// The FreeBaseFactor of the rigid inertia (I, h, m), angular first. Returns −1, or the first pivot of Mp that is
+/// not positive relative to Mp's diagonal entry (0–2: I_c's, 3: the mass), as choleskyWithInverseN.
+template <typename S>
+Index freeBaseFactor(const Matrix3<S>& I, const Vector3<S>& h, S m, FreeBaseFactor<S>& F) {
+  using std::sqrt;
+  if (!(m > S(0))) return 3;
+  F.inv_m = S(1) / m;
+  F.inv_sqrt_m = sqrt(F.inv_m);
+  F.c = F.inv_m * h;
+  // I_c = I + h̃ h̃ / m, with h̃ h̃ = h h^T − |h|² 1; its Cholesky factor L and L^{-1}, written out
+  Matrix3<S> Ic = I + F.inv_m * (h * h.transpose());
+  Ic.diagonal().array() -= F.inv_m * h.squaredNorm();
+  S L[3][3] = {};
+  for (int j = 0; j < 3; ++j) {
+    S d = Ic(j, j);
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if (!(d > S(1e-12) * I(j, j))) return j;
+    L[j][j] = sqrt(d);
+    for (int i = j + 1; i < 3; ++i) {
+      S sum = Ic(i, j);
+      for (int k = 0; k < j; ++k) sum -= L[i][k] * L[j][k];
+      L[i][j] = sum / L[j][j];
+    }
+  }
+  Matrix3<S>& Li = F.Lc_inv;
+  Li.setZero();
+  for (int j = 0; j < 3; ++j) Li(j, j) = S(1) / L[j][j];
+  Li(1, 0) = -L[1][0] * Li(0, 0) * Li(1, 1);
+  Li(2, 1) = -L[2][1] * Li(1, 1) * Li(2, 2);
+  Li(2, 0) = -(L[2][0] * Li(0, 0) + L[2][1] * Li(1, 0)) * Li(2, 2);
+  return -1;
+}
+/// The same from Mp as a 6 × 6 matrix, angular first ([I h̃; h̃^T m 1], as RigidInertia::toMatrix).
+template <typename S, typename Mat>
+Index freeBaseFactor(const Eigen::MatrixBase<Mat>& Mp, FreeBaseFactor<S>& F) {
+  const Matrix3<S> I = Mp.template topLeftCorner<3, 3>(), H = Mp.template topRightCorner<3, 3>();
+  return freeBaseFactor(I, Vector3<S>(H(2, 1), H(0, 2), H(1, 0)), Mp(3, 3), F);
+}
+
 /// The Schur-complement kernel, in two parts. schurFactors: from Linv = L^{-1} and Map^T,
 ///   Yt = Map^T L^{-T} = (L^{-1} Map)^T,  JDt = Yt L^{-1} = (Mp^{-1} Map)^T = JD^T;
-/// schurUpdate: M = Ma − Yt Yt^T = Ma − Map^T Mp^{-1} Map (Eq. 28, both triangles).
+/// schurUpdate: M = Ma − Yt Yt^T = Ma − Map^T Mp^{-1} Map (Eq. 28; the lower triangle formed, then mirrored).
 /// np is small (6 for a free base) and na up to a few hundred: L is inverted by substitution once, and every
 /// product runs as axpys down contiguous columns of length na, which vectorise, instead of through the blocked
 /// triangular solves and matrix products, whose packing dominates at these shapes. The benchmark runs the same
-/// kernel on Pinocchio's CRBA, so that comparison is of the inertia passes alone.
+/// kernel (or, for a free base, freeBaseFactor) on Pinocchio's CRBA, so that comparison is of the inertia passes.
 template <typename S>
 void schurFactors(const MatrixX<S>& Linv, const MatrixX<S>& MapT, MatrixX<S>& Yt, MatrixX<S>& JDt) {
   const Index np = Linv.rows();
@@ -220,11 +285,14 @@ void schurFactors(const MatrixX<S>& Linv, const MatrixX<S>& MapT, MatrixX<S>& Yt
 template <typename S>
 void schurUpdate(const MatrixX<S>& Yt, const MatrixX<S>& Ma, MatrixX<S>& M) {
   const Index np = Yt.cols(), na = Ma.rows();
+  // M is symmetric: the lower triangle column by column (the axpys shorten down the columns), then mirrored
   for (Index c = 0; c < na; ++c) {
-    auto Mc = M.col(c);
-    Mc = Ma.col(c);
-    for (Index k = 0; k < np; ++k) Mc -= Yt(c, k) * Yt.col(k);
+    auto Mc = M.col(c).tail(na - c);
+    Mc = Ma.col(c).tail(na - c);
+    for (Index k = 0; k < np; ++k) Mc -= Yt(c, k) * Yt.col(k).tail(na - c);
   }
+  for (Index c = 1; c < na; ++c)
+    for (Index r = 0; r < c; ++r) M(r, c) = M(c, r);
 }
 
 // The inertia entry of DoFs r and c (velocity indices), put into Mp, Map or Ma by the partition.
@@ -255,18 +323,31 @@ S inertiaEntry(const Data<S>& data, Index k, Index k2) {
 
 // Mp's factor L and L^{-1}, or a ModelError naming the passive DoF that adds no inertia of its own.
 template <typename S>
-void factorMp(ReducedWorkspace<S>& ws) {
-  const Index dependent = choleskyWithInverse(ws.Mp, ws.Lp, ws.Linv);
-  if (dependent >= 0)
-    throw ModelError("unidyn: reduced operators: Mp (" + std::to_string(ws.np) + " × " + std::to_string(ws.np) +
-                     ") is not positive definite at this configuration (passive DoF " +
-                     std::to_string(ws.partition.passive()[static_cast<size_t>(dependent)]) +
-                     " adds no inertia of its own): the passive set cannot be eliminated");
+void throwMpSingular(const ReducedWorkspace<S>& ws, Index dependent) {
+  throw ModelError("unidyn: reduced operators: Mp (" + std::to_string(ws.np) + " × " + std::to_string(ws.np) +
+                   ") is not positive definite at this configuration (passive DoF " +
+                   std::to_string(ws.partition.passive()[static_cast<size_t>(dependent)]) +
+                   " adds no inertia of its own): the passive set cannot be eliminated");
 }
 
-// x ← Mp^{-1} x = L^{-T} L^{-1} x, in place (x: np rows, any columns)
+template <typename S>
+void factorMp(ReducedWorkspace<S>& ws) {
+  const Index dependent = choleskyWithInverse(ws.Mp, ws.Lp, ws.Linv);
+  if (dependent >= 0) throwMpSingular(ws, dependent);
+}
+
+// x ← Mp^{-1} x = L^{-T} L^{-1} x (free_base: G^T G x), in place (x: np rows, any columns)
 template <typename S, typename X>
 void solveMp(const ReducedWorkspace<S>& ws, X& x) {
+  if (ws.free_base) {
+    Vector3<S> x1, x2;
+    for (Index k = 0; k < x.cols(); ++k) {
+      ws.mp_factor.solve(x.col(k).template head<3>(), x.col(k).template tail<3>(), x1, x2);
+      x.col(k).template head<3>() = x1;
+      x.col(k).template tail<3>() = x2;
+    }
+    return;
+  }
   ws.Lp.template triangularView<Eigen::Lower>().solveInPlace(x);
   ws.Lp.template triangularView<Eigen::Lower>().adjoint().solveInPlace(x);
 }
@@ -294,23 +375,24 @@ void passiveBlocks(const Model<S>& model, const Data<S>& data, ReducedWorkspace<
 }
 
 // passiveBlocks, then the factors, for ws.free_base: Mp = Ic₀ (the whole tree at the base), Map = the joints'
-// columns of F_base, and, column by column in fixed size, Yt's row L^{-1} Map_c and JD_c = L^{-T} L^{-1} Map_c.
+// columns of F_base, its factor through the centre of mass (FreeBaseFactor), and, column by column in fixed size,
+// Yt's row G Map_c and JD_c = G^T G Map_c = Mp^{-1} Map_c (Eq. 38).
 template <typename S>
 void freeBaseBlocks(const Data<S>& data, ReducedWorkspace<S>& ws) {
-  ws.Mp = data.Ic[0].toMatrix();
-  factorMp(ws);
-  // L^{-1} as 3 × 3 blocks [A 0; B C]: six-wide products would be read eight-wide
-  const Matrix3<S> A = ws.Linv.template topLeftCorner<3, 3>(), B = ws.Linv.template bottomLeftCorner<3, 3>(),
-                   C = ws.Linv.template bottomRightCorner<3, 3>();
+  const RigidInertia<S>& I0 = data.Ic[0];
+  ws.Mp = I0.toMatrix();
+  const Index dependent = freeBaseFactor(I0.I, I0.h, I0.mass, ws.mp_factor);
+  if (dependent >= 0) throwMpSingular(ws, dependent);
+  Vector3<S> y1, y2, x1, x2;
   for (Index c = 0; c < ws.na; ++c) {
-    const Vector3<S> m1 = data.F_base.col(6 + c).template head<3>(), m2 = data.F_base.col(6 + c).template tail<3>();
-    ws.Map.col(c).template head<3>() = m1;
-    ws.Map.col(c).template tail<3>() = m2;
-    const Vector3<S> y1 = A * m1, y2 = B * m1 + C * m2;  // L^{-1} Map_c
+    const Vector3<S> n = data.F_base.col(6 + c).template head<3>(), f = data.F_base.col(6 + c).template tail<3>();
+    ws.Map.col(c).template head<3>() = n;
+    ws.Map.col(c).template tail<3>() = f;
+    ws.mp_factor.apply(n, f, y1, y2, x1, x2);
     ws.Yt.row(c).template head<3>() = y1.transpose();
     ws.Yt.row(c).template tail<3>() = y2.transpose();
-    ws.JD.col(c).template head<3>() = A.transpose() * y1 + B.transpose() * y2;  // JD_c = L^{-T} L^{-1} Map_c, Eq. 38
-    ws.JD.col(c).template tail<3>() = C.transpose() * y2;
+    ws.JD.col(c).template head<3>() = x1;
+    ws.JD.col(c).template tail<3>() = x2;
   }
 }
 
