@@ -44,7 +44,7 @@ struct PinocchioSchur {
   // false if Mp is not positive definite (nothing formed)
   bool form(const pinocchio::Data& data) {
     const Index na = M.rows();
-    const Eigen::MatrixXd Mb = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
+    const Eigen::Matrix<double, 6, 6> Mb = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
     Mp.topLeftCorner<3, 3>() = Mb.bottomRightCorner<3, 3>();  // angular first
     Mp.topRightCorner<3, 3>() = Mb.bottomLeftCorner<3, 3>();
     Mp.bottomLeftCorner<3, 3>() = Mb.topRightCorner<3, 3>();

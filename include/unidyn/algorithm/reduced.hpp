@@ -224,8 +224,9 @@ Index choleskyWithInverse(const MatrixX<S>& Mp, MatrixX<S>& L, MatrixX<S>& Linv)
   return failed;
 }
 
-/// The FreeBaseFactor of the rigid inertia (I, h, m), angular first. Returns −1, or the first pivot of Mp that is
-/// not positive relative to Mp's diagonal entry (0–2: I_c's, 3: the mass), as choleskyWithInverseN.
+/// The FreeBaseFactor of the rigid inertia (I, h, m), angular first. Returns −1, or the first pivot that is not
+/// positive (0–2: I_c's, relative to I_c's trace, so that a system with no inertia about some line through its centre
+/// of mass, e.g. collinear point masses, is caught whatever its diagonal; 3: the mass).
 template <typename S>
 Index freeBaseFactor(const Matrix3<S>& I, const Vector3<S>& h, S m, FreeBaseFactor<S>& F) {
   using std::sqrt;
@@ -236,11 +237,13 @@ Index freeBaseFactor(const Matrix3<S>& I, const Vector3<S>& h, S m, FreeBaseFact
   // I_c = I + h̃ h̃ / m, with h̃ h̃ = h h^T − |h|² 1; its Cholesky factor L and L^{-1}, written out
   Matrix3<S> Ic = I + F.inv_m * (h * h.transpose());
   Ic.diagonal().array() -= F.inv_m * h.squaredNorm();
+  const S scale = Ic.trace();
+  if (!(scale > S(0))) return 0;
   S L[3][3] = {};
   for (int j = 0; j < 3; ++j) {
     S d = Ic(j, j);
     for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-    if (!(d > S(1e-12) * I(j, j))) return j;
+    if (!(d > S(1e-12) * scale)) return j;
     L[j][j] = sqrt(d);
     for (int i = j + 1; i < 3; ++i) {
       S sum = Ic(i, j);
