@@ -65,7 +65,7 @@ TEST_CASE("CRBA equals the paper's block form [Mp Map; Map^T Ma]", "[dynamics][r
     CHECK(relErr(MatrixX<S>(M.topLeftCorner(6, 6)), Mp) < 1e-12);
     CHECK(relErr(MatrixX<S>(M.topRightCorner(6, m.nv() - 6)), Map) < 1e-12);
     CHECK(relErr(MatrixX<S>(M.bottomRightCorner(m.nv() - 6, m.nv() - 6)), Ma) < 1e-12);
-    CHECK(relErr(d.Ic[0].toMatrix(), Matrix6<S>(Mp)) < 1e-12);  // Mp is the composite inertia at the base
+    CHECK(relErr(d.Ic_base[0].toMatrix(), Matrix6<S>(Mp)) < 1e-12);  // Mp is the composite inertia at the base
   }
 }
 

@@ -7,7 +7,9 @@
 #include "unidyn/spatial/transform.hpp"
 #include "unidyn/spatial/inertia.hpp"
 #include "unidyn/spatial/exp_log.hpp"
+#include "unidyn/spatial/quaternion.hpp"
 #include "unidyn/model/joint.hpp"
+#include "unidyn/model/joint_configuration.hpp"
 #include "unidyn/model/model.hpp"
 #include "unidyn/model/configuration.hpp"
 #include "unidyn/model/builder.hpp"
@@ -20,6 +22,7 @@
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/passive.hpp"
+#include "unidyn/algorithm/dynamics.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 
 #define UNIDYN_VERSION_MAJOR 0

@@ -26,45 +26,36 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
                       const Eigen::MatrixBase<T>& tau, const std::vector<Force<S>>* fext = nullptr) {
   // base to tip: placements, twists, velocity-product accelerations, rigid-body inertias and bias forces
   for (Index i = 0; i < model.bodies(); ++i) {
-    const Joint<S>& j = model.joint(i);
-    const Transform<S>& X = data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
-    const Index p = model.parent(i);
-    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
-    if (p < 0) {
-      data.V[i] = vJ;
-      data.c[i] = Motion<S>::Zero();
-    } else {
-      data.V[i] = X.apply(data.V[p]) + vJ;
-      data.c[i] = data.V[i].cross(vJ);
-    }
+    const Motion<S> vJ = detail::velocityStep(model, data, i, q, v);
+    data.c[i] = model.parent(i) < 0 ? Motion<S>::Zero() : data.V[i].cross(vJ);
     const RigidInertia<S>& I = model.inertia(i);
-    data.Ia[i] = I.toMatrix();
+    data.IA[i] = I.toMatrix();
     data.pA[i] = biasForce(I, data.V[i]);
     if (fext) data.pA[i] -= (*fext)[i];
   }
-  // tip to base: articulated inertias Iᴬ and bias forces pᴬ
+  // tip to base: articulated inertias Iᴬ and bias forces pᴬ (RBDA Table 7.1)
   for (Index i = model.bodies(); i-- > 0;) {
     const Joint<S>& j = model.joint(i);
     const int d = j.nv;
     const Index p = model.parent(i);
-    const Matrix6<S>& Ia = data.Ia[i];
-    Matrix6<S> Ia_art = Ia;
+    const Matrix6<S>& IA = data.IA[i];
+    Matrix6<S> Ia = IA;  // RBDA's Iᵃ: IA less what the joint's free modes take, carried to the parent
     Force<S> pa = data.pA[i];
     if (d == 1) {
       // the common case: a one-DoF joint, scalar D
       const Vector6<S> s = j.Phi.col(0);
-      const Vector6<S> U = Ia * s;
+      const Vector6<S> U = IA * s;
       const S Dinv = S(1) / s.dot(U);
       const S u = tau[model.vIndex(i)] - s.dot(data.pA[i].data);
       data.U[i].col(0) = U;
       data.Dinv[i](0, 0) = Dinv;
       data.u[i][0] = u;
       if (p < 0) continue;
-      Ia_art -= (Dinv * U) * U.transpose();
-      detail::addArticulatedBias(Ia_art, data.c[i], Vector6<S>(U * (Dinv * u)), pa);
+      Ia -= (Dinv * U) * U.transpose();
+      detail::addArticulatedBias(Ia, data.c[i], Vector6<S>(U * (Dinv * u)), pa);
     } else if (d > 0) {
       const auto Phi = j.Phi.leftCols(d);
-      data.U[i].leftCols(d) = Ia * Phi;
+      data.U[i].leftCols(d) = IA * Phi;
       const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D = Phi.transpose() * data.U[i].leftCols(d);
       data.Dinv[i].topLeftCorner(d, d) = D.llt().solve(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Identity(d, d));
       jointProject(j, data.pA[i].data, data.u[i].head(d));
@@ -72,13 +63,13 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       if (p < 0) continue;
       const auto U = data.U[i].leftCols(d);
       const auto Dinv = data.Dinv[i].topLeftCorner(d, d);
-      Ia_art.noalias() -= U * (Dinv * U.transpose());
-      pa.data += Ia_art * data.c[i].data + U * (Dinv * data.u[i].head(d));
+      Ia.noalias() -= U * (Dinv * U.transpose());
+      pa.data += Ia * data.c[i].data + U * (Dinv * data.u[i].head(d));
     } else {
       if (p < 0) continue;
-      pa.data += Ia_art * data.c[i].data;
+      pa.data += Ia * data.c[i].data;
     }
-    data.Ia[p] += transformInertiaBack(data.X_up[i], Ia_art);
+    data.IA[p] += transformInertiaBack(data.X_up[i], Ia);
     data.pA[p] += data.X_up[i].applyTranspose(pa);
   }
   // base to tip: accelerations (offset by the world's −g)

@@ -1,6 +1,6 @@
 #pragma once
 /// The generalized inertia by the composite-rigid-body algorithm. For a 6-DoF base it is the paper's block
-/// matrix [Mp Map; Map^T Ma] ((6 + d) × (6 + d)), with Mp = Ic[0], the whole system's composite inertia at the base.
+/// matrix [Mp Map; Map^T Ma] ((6 + d) × (6 + d)), with Mp = Ic_base[0], the whole system's composite inertia at the base.
 ///
 /// Everything is expressed in the base's coordinates, about the base's origin: the body inertias and free modes are
 /// carried there once each, after which a subtree's composite inertia is a plain sum, and each entry of M is one
@@ -30,41 +30,24 @@ void composeInto(const Transform<S>& X_BC, const Transform<S>& X_AB, Transform<S
 }  // namespace detail
 
 /// The composite-rigid-body quantities in base coordinates, everything of CRBA but M itself: data.X_up;
-/// data.X_base (base → body); data.Ic (each subtree's composite inertia in base coordinates, about the base origin;
-/// Ic[0] = Mp); data.S_base (6 × nv, each DoF's free mode in base coordinates); data.F_base (6 × nv, Icᵢ times
-/// those: for a 6-DoF base its joint columns are Map, Eq. 28's subtree inertias carried to the base times Φᵢ).
-/// first_dof: F_base's columns before it are left as they were (the reduced operators of a free base read Mp from
-/// Ic[0] and need only the joints' columns).
+/// data.X_base (base → body); data.Ic_base (each subtree's composite inertia in base coordinates, about the base
+/// origin; Ic_base[0] = Mp); data.Phi_base (6 × nv, each DoF's free mode in base coordinates); data.F_base (6 × nv,
+/// Icᵢ times those: for a 6-DoF base its joint columns are Map, Eq. 28's subtree inertias carried to the base times
+/// Φᵢ). first_dof: F_base's columns before it are left as they were (the reduced operators of a free base read Mp
+/// from Ic_base[0] and need only the joints' columns).
 template <typename S, typename Q>
 void compositeInertiasInBase(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, Index first_dof = 0) {
   const Index N = model.bodies();
   // base to tip: placements, base → body transforms, each body's inertia and free modes in base coordinates
   for (Index i = 0; i < N; ++i) {
     const Joint<S>& j = model.joint(i);
-    if (j.type == JointType::Revolute && j.axis_index >= 0) {
-      // linkTransform's axis-aligned revolute case written in place (no Transform returned by value): rows b and d
-      // of X_T's rotation turn by θ (by −θ for a negative axis)
-      using std::cos;
-      using std::sin;
-      const Transform<S>& X_T = model.jointPlacement(i);
-      Transform<S>& X_up = data.X_up[i];
-      const S qi = q[model.qIndex(i)], c = cos(qi), s = j.axis_sign * sin(qi);
-      const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
-      for (int col = 0; col < 3; ++col) {
-        X_up.E(a, col) = X_T.E(a, col);
-        X_up.E(b, col) = c * X_T.E(b, col) + s * X_T.E(d, col);
-        X_up.E(d, col) = c * X_T.E(d, col) - s * X_T.E(b, col);
-      }
-      X_up.r = X_T.r;
-    } else {
-      data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
-    }
+    linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
     const Index p = model.parent(i);
     const Index iv = model.vIndex(i);
     if (p < 0) {
       data.X_base[i] = Transform<S>::Identity();
-      data.Ic[i] = model.inertia(i);
-      for (int k = 0; k < j.nv; ++k) data.S_base.col(iv + k) = j.Phi.col(k);
+      data.Ic_base[i] = model.inertia(i);
+      for (int k = 0; k < j.nv; ++k) data.Phi_base.col(iv + k) = j.Phi.col(k);
       continue;
     }
     Transform<S>& X = data.X_base[i];
@@ -72,24 +55,17 @@ void compositeInertiasInBase(const Model<S>& model, Data<S>& data, const Eigen::
       X = data.X_up[i];
     else
       detail::composeInto(data.X_up[i], data.X_base[p], X);
-    model.inertia(i).transformBackInto(X, data.Ic[i]);  // X^T Mᵢ X
-    if (j.type == JointType::Revolute && j.axis_index >= 0) {
-      // Φ' = [ω; r × ω] with ω = E^T (±e_k), a row of E
-      const Vector3<S> w = j.axis_sign * X.E.row(j.axis_index).transpose();
-      data.S_base.col(iv).template head<3>() = w;
-      data.S_base.col(iv).template tail<3>() = X.r.cross(w);
-      continue;
-    }
-    for (int k = 0; k < j.nv; ++k) data.S_base.col(iv + k) = X.applyInverse(Motion<S>(Vector6<S>(j.Phi.col(k)))).data;
+    model.inertia(i).transformBackInto(X, data.Ic_base[i]);  // X^T Mᵢ X
+    jointFreeModesIn(j, X, data.Phi_base.middleCols(iv, j.nv));
   }
   // tip to base: composite inertias, now a plain sum (Icλ += Icᵢ)
-  for (Index i = N; i-- > 1;) data.Ic[model.parent(i)] += data.Ic[i];
+  for (Index i = N; i-- > 1;) data.Ic_base[model.parent(i)] += data.Ic_base[i];
   // F_k = Icᵢ Φ'_k for each DoF k of joint i (the momentum its unit rate gives the subtree)
   const Index nv = model.nv();
   for (Index k = first_dof; k < nv; ++k) {
     // three-wide throughout: a six-wide load of halves just stored three-wide stalls store forwarding
-    const RigidInertia<S>& I = data.Ic[model.jointOfDof(k)];
-    const Vector3<S> w = data.S_base.col(k).template head<3>(), v = data.S_base.col(k).template tail<3>();
+    const RigidInertia<S>& I = data.Ic_base[model.jointOfDof(k)];
+    const Vector3<S> w = data.Phi_base.col(k).template head<3>(), v = data.Phi_base.col(k).template tail<3>();
     data.F_base.col(k).template head<3>() = I.I * w + I.h.cross(v);
     data.F_base.col(k).template tail<3>() = I.mass * v - I.h.cross(w);
   }
@@ -106,7 +82,7 @@ const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   for (Index k = 0; k < nv; ++k) {
     const Index i = model.jointOfDof(k), end_body = model.subtreeEnd(i);
     const Index end = end_body < model.bodies() ? model.vIndex(end_body) : nv;
-    const S* Sk = data.S_base.col(k).data();
+    const S* Sk = data.Phi_base.col(k).data();
     const S s0 = Sk[0], s1 = Sk[1], s2 = Sk[2], s3 = Sk[3], s4 = Sk[4], s5 = Sk[5];  // held: M's stores may alias
     S* Mc = data.M.col(k).data();
     S* Mr = data.M.data() + k;

@@ -66,7 +66,7 @@ void frameJacobianInBase(const Model<S>& model, const Data<S>& data, Index f, Re
   for (Index j = fr.body; j >= 0; j = model.parent(j)) {
     const Index c0 = model.vIndex(j);
     for (int k = 0; k < model.joint(j).nv; ++k) {
-      const auto s = data.S_base.col(c0 + k);
+      const auto s = data.Phi_base.col(c0 + k);
       const Vector3<S> w = s.template head<3>();
       const Vector3<S> v = s.template tail<3>() - X_f.r.cross(w);  // the frame origin's velocity, base axes
       if (transpose) {
@@ -115,7 +115,7 @@ Motion<S> frameAcceleration(const Model<S>& model, const Data<S>& data, Index f,
 template <typename S>
 Motion<S> frameJacobianDrift(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf) {
   const Frame<S>& fr = model.frame(f);
-  return detail::frameAccelerationIn(model, data, f, rf, fr.placement.apply(data.a[fr.body]));
+  return detail::frameAccelerationIn(model, data, f, rf, fr.placement.apply(data.a_vp[fr.body]));
 }
 
 /// All end-effectors at once (model.endEffectors(), stacked in that order; Eq. 14):

@@ -6,6 +6,21 @@
 
 namespace unidyn {
 
+namespace detail {
+/// Body i of the base-to-tip velocity pass that rnea, aba and forwardKinematics share: data.X_up[i] and the twist
+/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ.
+template <typename S, typename Q, typename V>
+Motion<S> velocityStep(const Model<S>& model, Data<S>& data, Index i, const Eigen::MatrixBase<Q>& q,
+                       const Eigen::MatrixBase<V>& v) {
+  const Joint<S>& j = model.joint(i);
+  linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
+  const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
+  const Index p = model.parent(i);
+  data.V[i] = p < 0 ? vJ : data.X_up[i].apply(data.V[p]) + vJ;
+  return vJ;
+}
+}  // namespace detail
+
 /// Placements only. q: nq. Fills data.X_J, data.X_up, data.X_world.
 template <typename S, typename Q>
 void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
@@ -27,11 +42,11 @@ void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     if (i == 0) {
       data.V[0] = vJ;  // the world does not move
-      data.a[0] = Motion<S>::Zero();
+      data.a_vp[0] = Motion<S>::Zero();
     } else {
       const Index p = model.parent(i);
       data.V[i] = data.X_up[i].apply(data.V[p]) + vJ;
-      data.a[i] = data.X_up[i].apply(data.a[p]) + data.V[i].cross(vJ);
+      data.a_vp[i] = data.X_up[i].apply(data.a_vp[p]) + data.V[i].cross(vJ);
     }
   }
 }
@@ -47,14 +62,14 @@ void forwardKinematics(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));
     if (i == 0) {
       data.V[0] = vJ;
-      data.a[0] = Motion<S>::Zero();
+      data.a_vp[0] = Motion<S>::Zero();
       data.A[0] = aJ;
     } else {
       const Index p = model.parent(i);
       const Transform<S>& X = data.X_up[i];
       data.V[i] = X.apply(data.V[p]) + vJ;
       const Motion<S> c = data.V[i].cross(vJ);
-      data.a[i] = X.apply(data.a[p]) + c;
+      data.a_vp[i] = X.apply(data.a_vp[p]) + c;
       data.A[i] = X.apply(data.A[p]) + aJ + c;
     }
   }

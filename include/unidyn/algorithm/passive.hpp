@@ -4,14 +4,17 @@
 /// error for spherical, planar and free joints). The flexible base uses its 6 × 6 Kb, Db:
 /// fb = −Db Vb − Kb Δxb, Δxb = log(X_rest^{-1} X_base) (paper Appendix C). Active DoFs get zero. No heap allocation.
 
+#include "unidyn/model/configuration.hpp"
 #include "unidyn/model/data.hpp"
 
 namespace unidyn {
 
-/// Passive generalized forces into data.tau_passive. prescribed: nv (read only at Prescribed DoFs).
-template <typename S, typename Q, typename V, typename P>
-const VectorX<S>& passiveForces(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
-                                const Eigen::MatrixBase<V>& v, const Eigen::MatrixBase<P>& prescribed) {
+namespace detail {
+/// The spring–damper laws alone into data.tau_passive (zero at every other DoF). The staged entry points
+/// (dynamics.hpp) add them to the caller's command, which carries the prescribed forces itself.
+template <typename S, typename Q, typename V>
+void springDamperForces(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
+                        const Eigen::MatrixBase<V>& v) {
   data.tau_passive.setZero();
   for (Index i = 0; i < model.bodies(); ++i) {
     const Joint<S>& j = model.joint(i);
@@ -27,15 +30,21 @@ const VectorX<S>& passiveForces(const Model<S>& model, Data<S>& data, const Eige
     }
     for (int k = 0; k < j.nv; ++k) {
       const Index kv = iv + k;
-      switch (model.forceLaw(kv)) {
-        case ForceLaw::SpringDamper:
-          data.tau_passive[kv] = -model.damping()[kv] * v[kv] - model.stiffness()[kv] * dq[k];
-          break;
-        case ForceLaw::Prescribed: data.tau_passive[kv] = prescribed[kv]; break;
-        default: break;
-      }
+      if (model.forceLaw(kv) == ForceLaw::SpringDamper)
+        data.tau_passive[kv] = -model.damping()[kv] * v[kv] - model.stiffness()[kv] * dq[k];
     }
   }
+}
+}  // namespace detail
+
+/// Passive generalized forces into data.tau_passive: the spring–damper laws, and prescribed[k] at each Prescribed
+/// DoF k. prescribed: nv (read only at Prescribed DoFs).
+template <typename S, typename Q, typename V, typename P>
+const VectorX<S>& passiveForces(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q,
+                                const Eigen::MatrixBase<V>& v, const Eigen::MatrixBase<P>& prescribed) {
+  detail::springDamperForces(model, data, q, v);
+  for (Index k = 0; k < model.nv(); ++k)
+    if (model.forceLaw(k) == ForceLaw::Prescribed) data.tau_passive[k] = prescribed[k];
   return data.tau_passive;
 }
 

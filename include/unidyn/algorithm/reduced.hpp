@@ -321,7 +321,7 @@ Index subtreeDofEnd(const Model<S>& model, Index k) {
 // M(k, k') = Φ'_k^T F_k' (crba.hpp, base coordinates), for k' in [k, subtreeDofEnd(k)).
 template <typename S>
 S inertiaEntry(const Data<S>& data, Index k, Index k2) {
-  return data.S_base.col(k).dot(data.F_base.col(k2));
+  return data.Phi_base.col(k).dot(data.F_base.col(k2));
 }
 
 // Mp's factor L and L^{-1}, or a ModelError naming the passive DoF that adds no inertia of its own.
@@ -382,7 +382,7 @@ void passiveBlocks(const Model<S>& model, const Data<S>& data, ReducedWorkspace<
 // Yt's row G Map_c and JD_c = G^T G Map_c = Mp^{-1} Map_c (Eq. 38).
 template <typename S>
 void freeBaseBlocks(const Data<S>& data, ReducedWorkspace<S>& ws) {
-  const RigidInertia<S>& I0 = data.Ic[0];
+  const RigidInertia<S>& I0 = data.Ic_base[0];
   ws.Mp = I0.toMatrix();
   const Index dependent = freeBaseFactor(I0.I, I0.h, I0.mass, ws.mp_factor);
   if (dependent >= 0) throwMpSingular(ws, dependent);
@@ -418,8 +418,8 @@ void freeBaseGeneralizedJacobians(const Model<S>& model, const Data<S>& data, Re
     for (Index j = fr.body; j > 0; j = model.parent(j))
       for (int k = 0; k < model.joint(j).nv; ++k) {
         const Index dof = model.vIndex(j) + k, c = dof - 6;
-        put(Vector3<S>(data.S_base.col(dof).template head<3>() - ws.JD.col(c).template head<3>()),
-            Vector3<S>(data.S_base.col(dof).template tail<3>() - ws.JD.col(c).template tail<3>()), c);
+        put(Vector3<S>(data.Phi_base.col(dof).template head<3>() - ws.JD.col(c).template head<3>()),
+            Vector3<S>(data.Phi_base.col(dof).template tail<3>() - ws.JD.col(c).template tail<3>()), c);
         ws.on_path[static_cast<size_t>(c)] = stamp;
       }
     for (Index c = 0; c < ws.na; ++c)

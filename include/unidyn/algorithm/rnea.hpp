@@ -32,18 +32,15 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   const Motion<S> a_world = detail::gravityAcceleration(model);
   // base to tip: placements, twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
   for (Index i = 0; i < model.bodies(); ++i) {
+    const Motion<S> vJ = detail::velocityStep(model, data, i, q, v);
     const Joint<S>& j = model.joint(i);
-    const Transform<S>& X = data.X_up[i] = linkTransform(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i));
+    const Transform<S>& X = data.X_up[i];
     const Index p = model.parent(i);
-    const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
     const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));
-    if (p < 0) {
-      data.V[i] = vJ;
+    if (p < 0)
       data.A_g[i] = X.apply(a_world) + aJ;
-    } else {
-      data.V[i] = X.apply(data.V[p]) + vJ;
+    else
       data.A_g[i] = X.apply(data.A_g[p]) + aJ + data.V[i].cross(vJ);
-    }
     const RigidInertia<S>& I = model.inertia(i);
     data.f[i] = I * data.A_g[i] + biasForce(I, data.V[i]);
     if (fext) data.f[i] -= (*fext)[i];

@@ -285,10 +285,7 @@ Model<S> ModelBuilder<S>::build() const {
     m.joint_names_.push_back(b.joint_name);
     Joint<S> j = b.joint;
     if (j.hasAxis()) {  // accepted within 1e-9 of unit length; jointTransform needs it exactly unit
-      j.axis.normalize();
-      j.Phi.col(0) << (j.type == JointType::Prismatic ? S(0) : S(1)) * j.axis,
-          (j.type == JointType::Revolute ? S(0) : j.type == JointType::Prismatic ? S(1) : j.pitch) * j.axis;
-      j.classifyAxis();
+      j.setAxis(j.axis);
     }
     // constrained modes: an orthonormal basis of the null space of Φ^T
     if (j.nv == 0) {

@@ -1,6 +1,8 @@
 #pragma once
-/// Joints: the closed set of joint types and the one function (jointTransform, Featherstone's jcalc)
-/// that switches on the type.
+/// Joints: the closed set of joint types and their kinematics, the one home of every rule that depends on the joint
+/// type (with model/joint_configuration.hpp for the configuration manifold): jointTransform (Featherstone's jcalc),
+/// linkTransform and its in-place form with the aligned-joint fast paths, jointMotion (Φ x), jointProject (Φ^T f),
+/// jointFreeModesIn (Φ in another body's coordinates). Algorithms and tools call these; none tests Joint::type.
 ///
 /// A joint connects its predecessor frame (fixed in the parent body) to the child body frame. Every joint's
 /// free-mode matrix Φ is constant in child coordinates, so the relative twist is Φ v and Φ̇ = 0:
@@ -96,6 +98,20 @@ struct Joint {
   bool hasAxis() const {
     return type == JointType::Revolute || type == JointType::Prismatic || type == JointType::Helical;
   }
+  /// Where the joint's unit quaternion (x y z w) starts in its nq coordinates: 0 (spherical), 3 (free, after the
+  /// position), or −1 when it has none.
+  int quaternionOffset() const {
+    return type == JointType::Spherical ? 0 : type == JointType::Free ? 3 : -1;
+  }
+  /// Sets the axis of a revolute, prismatic or helical joint (normalised) and the free mode and axis class that
+  /// follow from it.
+  void setAxis(const Vector3<S>& a) {
+    axis = a.normalized();
+    const S rot = type == JointType::Prismatic ? S(0) : S(1);
+    const S lin = type == JointType::Revolute ? S(0) : type == JointType::Prismatic ? S(1) : pitch;
+    Phi.col(0) << rot * axis, lin * axis;
+    classifyAxis();
+  }
 
  private:
   static Joint withDofs(JointType t, int nq, int nv) {
@@ -190,33 +206,65 @@ Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>&
   return Transform<S>::Identity();
 }
 
-/// The paper's link transform ⁱ⁻¹ᵢX = X_J(q) X_T, parent → body, for joint j with placement X_T, composed
-/// without a general 3 × 3 product where the joint allows it: a revolute joint about ±x, ±y or ±z only mixes two rows
-/// of X_T's rotation and keeps its origin, a prismatic joint only moves the origin, a fixed joint is X_T.
+/// The paper's link transform ⁱ⁻¹ᵢX = X_J(q) X_T, parent → body, for joint j with placement X_T, into out (which
+/// must not alias X_T), composed without a general 3 × 3 product where the joint allows it: a revolute joint about
+/// ±x, ±y or ±z only mixes two rows of X_T's rotation and keeps its origin, a prismatic joint only moves the origin,
+/// a fixed joint is X_T. Written in place: the recursions call it once per body, and a Transform returned by value
+/// costs a copy there.
 template <typename S, typename Derived>
-Transform<S> linkTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, const Transform<S>& X_T) {
+void linkTransformInto(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, const Transform<S>& X_T,
+                       Transform<S>& out) {
   using std::cos;
   using std::sin;
   switch (j.type) {
     case JointType::Fixed:
-      return X_T;
+      out = X_T;
+      return;
     case JointType::Revolute:
       if (j.axis_index >= 0) {
         // E_J = R_a(θ)^T: rows b and d (the two others, cyclic) turn by θ (by −θ for a negative axis)
         const S c = cos(qj[0]), s = j.axis_sign * sin(qj[0]);
-        const int b = (j.axis_index + 1) % 3, d = (j.axis_index + 2) % 3;
-        Transform<S> X = X_T;
-        X.E.row(b) = c * X_T.E.row(b) + s * X_T.E.row(d);
-        X.E.row(d) = c * X_T.E.row(d) - s * X_T.E.row(b);
-        return X;
+        const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
+        for (int col = 0; col < 3; ++col) {
+          out.E(a, col) = X_T.E(a, col);
+          out.E(b, col) = c * X_T.E(b, col) + s * X_T.E(d, col);
+          out.E(d, col) = c * X_T.E(d, col) - s * X_T.E(b, col);
+        }
+        out.r = X_T.r;
+        return;
       }
       break;
     case JointType::Prismatic:
-      return Transform<S>(X_T.E, Vector3<S>(X_T.r + X_T.E.transpose() * (qj[0] * j.axis)));
+      out.E = X_T.E;
+      out.r = X_T.r + X_T.E.transpose() * (qj[0] * j.axis);
+      return;
     default:
       break;
   }
-  return jointTransform(j, qj) * X_T;
+  out = jointTransform(j, qj) * X_T;
+}
+
+/// The same, returned.
+template <typename S, typename Derived>
+Transform<S> linkTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, const Transform<S>& X_T) {
+  Transform<S> X;
+  linkTransformInto(j, qj, X_T, X);
+  return X;
+}
+
+/// The joint's free modes in the coordinates of another frame A, at A's origin: out.col(k) = X^{-1} Φ_k, with X the
+/// transform A → child body (crba's base-coordinate Φ', X = X_base). An aligned revolute joint's mode is [ω; r × ω]
+/// with ω = ±(row of E): no 6 × 6 product.
+template <typename S, typename Out>
+void jointFreeModesIn(const Joint<S>& j, const Transform<S>& X, const Eigen::MatrixBase<Out>& out_) {
+  auto& out = const_cast<Eigen::MatrixBase<Out>&>(out_);
+  if (j.type == JointType::Revolute && j.axis_index >= 0) {
+    const Vector3<S> w = j.axis_sign * X.E.row(j.axis_index).transpose();
+    out.col(0).template head<3>() = w;
+    out.col(0).template tail<3>() = X.r.cross(w);
+    return;
+  }
+  for (int k = 0; k < j.nv; ++k) out.col(k) = X.applyInverse(Motion<S>(Vector6<S>(j.Phi.col(k)))).data;
 }
 
 }  // namespace unidyn
