@@ -127,6 +127,10 @@ TEST_CASE("dynamics calls do not allocate", "[allocation]") {
     CHECK(allocations([&] { aba(m, d, q, v, tau); }) == 0);
     CHECK(allocations([&] { aba(m, d, q, v, tau, &fext); }) == 0);
     CHECK(allocations([&] { passiveForces(m, d, q, v, tau); }) == 0);
+    CHECK(allocations([&] { forwardDynamics(m, d, q, v, tau); }) == 0);
+    CHECK(allocations([&] { forwardDynamics(m, d, q, v, tau, &fext); }) == 0);
+    CHECK(allocations([&] { inverseDynamics(m, d, q, v, a); }) == 0);
+    CHECK(allocations([&] { inverseDynamics(m, d, q, v, a, &fext); }) == 0);
     CHECK(allocations([&] {
             forwardKinematics(m, d, q, v);
             kineticEnergy(m, d);

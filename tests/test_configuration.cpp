@@ -105,3 +105,41 @@ TEST_CASE("neutral, random and normalised configurations", "[configuration]") {
   q.segment<4>(9).setZero();
   CHECK_THROWS_WITH(normalize(m, q), Catch::Matchers::Contains("joint 'j3'") && Catch::Matchers::Contains("q[9]"));
 }
+
+TEST_CASE("each joint rule's fast path agrees with its general form", "[configuration][joint]") {
+  test::RandomTree<S> r(12);
+  std::vector<Joint<S>> joints;
+  for (int type = 0; type <= 8; ++type) joints.push_back(r.joint(type));
+  // the axis-aligned joints that take linkTransformInto's and jointFreeModesIn's short paths
+  for (const Vector3<S>& a : {Vector3<S>(Vector3<S>::UnitX()), Vector3<S>(-Vector3<S>::UnitY()),
+                              Vector3<S>(Vector3<S>::UnitZ())}) {
+    joints.push_back(Joint<S>::revolute(a));
+    joints.push_back(Joint<S>::prismatic(a));
+  }
+  for (const Joint<S>& j : joints) {
+    ModelBuilder<S> b;
+    b.setBase("base", r.inertia(), BaseMode::Fixed);
+    b.addBody("body", "base", "joint", j, r.transform(), r.inertia());
+    const Model<S> m = b.build();
+    const Joint<S>& jm = m.joint(1);
+    INFO("joint type " << toString(jm.type) << ", axis index " << jm.axis_index);
+    // the quaternion's place in q: a unit quaternion of the neutral configuration, nowhere else
+    const VectorX<S> q0 = neutral(m);
+    const int at = jm.quaternionOffset();
+    CHECK(at == (jm.type == JointType::Spherical ? 0 : jm.type == JointType::Free ? 3 : -1));
+    if (at >= 0) CHECK(q0.segment<4>(at) == Eigen::Vector4d(0, 0, 0, 1));
+    else CHECK(q0.norm() == 0.0);
+    for (int n = 0; n < 10; ++n) {
+      const VectorX<S> q = r.config(m);
+      const Transform<S> X_T = r.transform(), X = r.transform();
+      const Transform<S> slow = jointTransform(jm, q) * X_T;
+      const Transform<S> fast = linkTransform(jm, q, X_T);
+      CHECK(relErr(fast.E, slow.E) < 1e-14);
+      CHECK(relErr(fast.r, slow.r) < 1e-14);
+      Matrix6X<S> modes = Matrix6X<S>::Zero(6, jm.nv);
+      jointFreeModesIn(jm, X, modes);
+      for (int k = 0; k < jm.nv; ++k)
+        CHECK(relErr(Vector6<S>(modes.col(k)), X.applyInverse(Motion<S>(Vector6<S>(jm.Phi.col(k)))).data) < 1e-14);
+    }
+  }
+}

@@ -220,3 +220,44 @@ TEST_CASE("passive force laws", "[dynamics]") {
   passiveForces(m, d, m.restConfiguration(), VectorX<S>::Zero(m.nv()), VectorX<S>::Zero(m.nv()));
   CHECK(d.tau_passive.norm() == 0.0);
 }
+
+TEST_CASE("staged entry points: the passive laws and the tree recursions in one call", "[dynamics][staged]") {
+  test::RandomTree<S> r(1700);
+  ModelBuilder<S> b;
+  b.setBase("base", r.inertia(), BaseMode::Flexible);
+  b.addBody("l1", "base", "j1", Joint<S>::revolute(Vector3<S>::UnitZ()), r.transform(), r.inertia());
+  b.addBody("l2", "l1", "j2", Joint<S>::prismatic(Vector3<S>::UnitX()), r.transform(), r.inertia());
+  b.addBody("l3", "l2", "j3", Joint<S>::revolute(Vector3<S>::UnitY()), r.transform(), r.inertia());
+  b.addBody("l4", "l3", "j4", Joint<S>::spherical(), r.transform(), r.inertia());
+  b.addBody("l5", "base", "j5", Joint<S>::revolute(r.unit()), r.transform(), r.inertia());
+  Matrix6<S> Kb = Matrix6<S>::Identity() * 100, Db = Matrix6<S>::Identity() * 3;
+  b.setBaseSpring(Kb, Db, Transform<S>::translation(Vector3<S>(0, 0, 1)));
+  b.setForceLaw("j1", ForceLaw::SpringDamper, 50.0, 0.5);
+  b.setRestConfiguration("j1", VectorX<S>::Constant(1, 0.2));
+  b.setForceLaw("j2", ForceLaw::Prescribed);
+  b.setForceLaw("j4", ForceLaw::SpringDamper, 20.0, 0.1);
+  b.setForceLaw("j5", ForceLaw::Free);
+  b.setGravity(Vector3<S>(0, 0, -9.81));
+  const Model<S> m = b.build();
+  Data<S> d(m), d2(m);
+  for (int n = 0; n < 10; ++n) {
+    const VectorX<S> q = r.config(m), v = r.velocity(m);
+    VectorX<S> cmd = r.velocity(m);
+    const std::vector<Force<S>> fext = randomWrenches(r, m);
+    // forward: the laws' forces (prescribed ones come with the command) added to the command, then ABA
+    const VectorX<S> qdd = forwardDynamics(m, d, q, v, cmd, &fext);
+    passiveForces(m, d2, q, v, VectorX<S>::Zero(m.nv()));  // the spring–damper part alone
+    const VectorX<S> by_hand = aba(m, d2, q, v, VectorX<S>(cmd + d2.tau_passive), &fext);
+    CHECK(relErr(qdd, by_hand) < 1e-14);
+    CHECK(relErr(d.tau_passive, d2.tau_passive) == 0.0);
+    CHECK(d.tau_passive[m.vIndex(5)] == 0.0);  // the free joint's law gives nothing
+    // inverse: the same command back from the motion it produced
+    const VectorX<S> cmd_back = inverseDynamics(m, d, q, v, qdd, &fext);
+    CHECK(relErr(cmd_back, cmd) < 1e-9);
+    CHECK(relErr(VectorX<S>(d.tau - d.tau_passive), cmd_back) == 0.0);
+    // an unactuated free joint: the motion it makes on its own needs no force there
+    cmd[m.vIndex(5)] = 0.0;
+    const VectorX<S> qdd0 = forwardDynamics(m, d, q, v, cmd);
+    CHECK(std::abs(inverseDynamics(m, d, q, v, qdd0)[m.vIndex(5)]) < 1e-9 * (1 + cmd.norm()));
+  }
+}
