@@ -22,32 +22,40 @@ auto linkJacobian(const Eigen::MatrixBase<Derived>& J, Index base_dofs) {
   return J.rightCols(J.cols() - base_dofs);
 }
 
+namespace detail {
+/// The free-mode columns of a frame Jacobian along the frame's path to the root: each DoF's motion (ω, v_o) with v_o
+/// the velocity of the frame's origin, rotated by R into the Jacobian's axes. mode(j, k) gives DoF k of joint j's
+/// (ω, v_o) in the axes R maps from. Zero columns for the DoFs that do not move the frame.
+template <typename S, typename Out, typename Mode>
+void frameJacobianColumns(const Model<S>& model, Index f, const Matrix3<S>& R, Out& J, Mode&& mode) {
+  J.setZero();
+  for (Index j = model.frame(f).body; j >= 0; j = model.parent(j))
+    for (int k = 0; k < model.joint(j).nv; ++k) {
+      Vector3<S> w, v;
+      mode(j, k, w, v);
+      const Index c = model.vIndex(j) + k;
+      J.col(c).template head<3>() = R * w;
+      J.col(c).template tail<3>() = R * v;
+    }
+}
+}  // namespace detail
+
 /// 6 × nv Jacobian of frame f (angular rows first) into J (zero columns for joints not supporting f).
 template <typename S, typename Out>
 void frameJacobian(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf,
                    const Eigen::MatrixBase<Out>& J_) {
   auto& J = const_cast<Eigen::MatrixBase<Out>&>(J_);
-  J.setZero();
   const Frame<S>& fr = model.frame(f);
   const Transform<S> X_f = fr.placement * data.X_world[fr.body];
   const Vector3<S>& p_f = X_f.r;
-  for (Index j = fr.body; j >= 0; j = model.parent(j)) {
-    const Joint<S>& jt = model.joint(j);
+  // world axes, then the frame's for Local
+  const Matrix3<S> R = rf == ReferenceFrame::WorldAligned ? Matrix3<S>(Matrix3<S>::Identity()) : X_f.E;
+  detail::frameJacobianColumns(model, f, R, J, [&](Index j, int k, Vector3<S>& w, Vector3<S>& v) {
     const Matrix3<S> R_j = data.X_world[j].E.transpose();
     const Vector3<S> d = p_f - data.X_world[j].r;  // from body j's origin to the frame origin
-    for (int k = 0; k < jt.nv; ++k) {
-      const Vector3<S> w = R_j * jt.Phi.col(k).template head<3>();
-      const Vector3<S> v = R_j * jt.Phi.col(k).template tail<3>() + w.cross(d);
-      const Index c = model.vIndex(j) + k;
-      if (rf == ReferenceFrame::WorldAligned) {
-        J.col(c).template head<3>() = w;
-        J.col(c).template tail<3>() = v;
-      } else {
-        J.col(c).template head<3>() = X_f.E * w;
-        J.col(c).template tail<3>() = X_f.E * v;
-      }
-    }
-  }
+    w = R_j * model.joint(j).Phi.col(k).template head<3>();
+    v = R_j * model.joint(j).Phi.col(k).template tail<3>() + w.cross(d);
+  });
 }
 
 /// The same Jacobian from the composite-rigid-body pass's base-coordinate quantities (call compositeInertiasInBase
@@ -57,27 +65,15 @@ template <typename S, typename Out>
 void frameJacobianInBase(const Model<S>& model, const Data<S>& data, Index f, ReferenceFrame rf,
                          const Eigen::MatrixBase<Out>& J_) {
   auto& J = const_cast<Eigen::MatrixBase<Out>&>(J_);
-  J.setZero();
   const Frame<S>& fr = model.frame(f);
   const Transform<S> X_f = fr.placement * data.X_base[fr.body];  // base → frame
   // Local: the frame's axes; WorldAligned: the world's, the base's rotation in the world being X_up[0]'s
-  const Matrix3<S>& E = rf == ReferenceFrame::Local ? X_f.E : data.X_up[0].E;
-  const bool transpose = rf != ReferenceFrame::Local;
-  for (Index j = fr.body; j >= 0; j = model.parent(j)) {
-    const Index c0 = model.vIndex(j);
-    for (int k = 0; k < model.joint(j).nv; ++k) {
-      const auto s = data.Phi_base.col(c0 + k);
-      const Vector3<S> w = s.template head<3>();
-      const Vector3<S> v = s.template tail<3>() - X_f.r.cross(w);  // the frame origin's velocity, base axes
-      if (transpose) {
-        J.col(c0 + k).template head<3>() = E.transpose() * w;
-        J.col(c0 + k).template tail<3>() = E.transpose() * v;
-      } else {
-        J.col(c0 + k).template head<3>() = E * w;
-        J.col(c0 + k).template tail<3>() = E * v;
-      }
-    }
-  }
+  const Matrix3<S> R = rf == ReferenceFrame::Local ? X_f.E : Matrix3<S>(data.X_up[0].E.transpose());
+  detail::frameJacobianColumns(model, f, R, J, [&](Index j, int k, Vector3<S>& w, Vector3<S>& v) {
+    const auto s = data.Phi_base.col(model.vIndex(j) + k);
+    w = s.template head<3>();
+    v = s.template tail<3>() - X_f.r.cross(w);  // the frame origin's velocity, base axes
+  });
 }
 
 namespace detail {

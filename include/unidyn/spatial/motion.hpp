@@ -9,17 +9,19 @@ namespace unidyn {
 
 template <typename S> struct Force;
 
-template <typename S>
-struct Motion {
-  Vector6<S> data;  // [ω; v]
+/// What motions and forces share: the six numbers, their halves and the linear-space arithmetic. Derived is
+/// Motion<S> or Force<S>, so a sum of a motion and a force does not compile.
+template <typename Derived, typename S>
+struct SpatialVector {
+  Vector6<S> data;  // [angular; linear]
 
-  Motion() = default;
-  explicit Motion(const Vector6<S>& d) : data(d) {}
-  Motion(const Vector3<S>& w, const Vector3<S>& v) {
-    data.template head<3>() = w;
-    data.template tail<3>() = v;
+  SpatialVector() = default;
+  explicit SpatialVector(const Vector6<S>& d) : data(d) {}
+  SpatialVector(const Vector3<S>& angular_part, const Vector3<S>& linear_part) {
+    data.template head<3>() = angular_part;
+    data.template tail<3>() = linear_part;
   }
-  static Motion Zero() { return Motion(Vector6<S>::Zero()); }
+  static Derived Zero() { return Derived(Vector6<S>::Zero()); }
 
   auto angular() { return data.template head<3>(); }
   auto angular() const { return data.template head<3>(); }
@@ -28,20 +30,32 @@ struct Motion {
 
   // Arithmetic by three-wide halves, as the products and cross products write them: a six-wide load of halves
   // just stored three-wide would stall store forwarding.
-  Motion operator+(const Motion& o) const { return Motion(Vector3<S>(angular() + o.angular()), Vector3<S>(linear() + o.linear())); }
-  Motion operator-(const Motion& o) const { return Motion(Vector3<S>(angular() - o.angular()), Vector3<S>(linear() - o.linear())); }
-  Motion operator-() const { return Motion(Vector3<S>(-angular()), Vector3<S>(-linear())); }
-  Motion operator*(S s) const { return Motion(Vector3<S>(angular() * s), Vector3<S>(linear() * s)); }
-  Motion& operator+=(const Motion& o) {
+  Derived operator+(const Derived& o) const {
+    return Derived(Vector3<S>(angular() + o.angular()), Vector3<S>(linear() + o.linear()));
+  }
+  Derived operator-(const Derived& o) const {
+    return Derived(Vector3<S>(angular() - o.angular()), Vector3<S>(linear() - o.linear()));
+  }
+  Derived operator-() const { return Derived(Vector3<S>(-angular()), Vector3<S>(-linear())); }
+  Derived operator*(S s) const { return Derived(Vector3<S>(angular() * s), Vector3<S>(linear() * s)); }
+  Derived& operator+=(const Derived& o) {
     angular() += o.angular();
     linear() += o.linear();
-    return *this;
+    return static_cast<Derived&>(*this);
   }
-  Motion& operator-=(const Motion& o) {
+  Derived& operator-=(const Derived& o) {
     angular() -= o.angular();
     linear() -= o.linear();
-    return *this;
+    return static_cast<Derived&>(*this);
   }
+};
+
+template <typename S>
+struct Motion : SpatialVector<Motion<S>, S> {  // [ω; v]
+  using Base = SpatialVector<Motion<S>, S>;
+  using Base::Base;
+  using Base::angular;
+  using Base::linear;
 
   /// Motion cross product, this × m (Featherstone's crm(this) m).
   Motion cross(const Motion& m) const {
@@ -62,41 +76,12 @@ struct Motion {
 };
 
 template <typename S>
-struct Force {
-  Vector6<S> data;  // [n; f]
-
-  Force() = default;
-  explicit Force(const Vector6<S>& d) : data(d) {}
-  Force(const Vector3<S>& n, const Vector3<S>& f) {
-    data.template head<3>() = n;
-    data.template tail<3>() = f;
-  }
-  static Force Zero() { return Force(Vector6<S>::Zero()); }
-
-  auto angular() { return data.template head<3>(); }
-  auto angular() const { return data.template head<3>(); }
-  auto linear() { return data.template tail<3>(); }
-  auto linear() const { return data.template tail<3>(); }
-
-  // Arithmetic by three-wide halves, as the products and cross products write them: a six-wide load of halves
-  // just stored three-wide would stall store forwarding.
-  Force operator+(const Force& o) const { return Force(Vector3<S>(angular() + o.angular()), Vector3<S>(linear() + o.linear())); }
-  Force operator-(const Force& o) const { return Force(Vector3<S>(angular() - o.angular()), Vector3<S>(linear() - o.linear())); }
-  Force operator-() const { return Force(Vector3<S>(-angular()), Vector3<S>(-linear())); }
-  Force operator*(S s) const { return Force(Vector3<S>(angular() * s), Vector3<S>(linear() * s)); }
-  Force& operator+=(const Force& o) {
-    angular() += o.angular();
-    linear() += o.linear();
-    return *this;
-  }
-  Force& operator-=(const Force& o) {
-    angular() -= o.angular();
-    linear() -= o.linear();
-    return *this;
-  }
+struct Force : SpatialVector<Force<S>, S> {  // [n; f]
+  using Base = SpatialVector<Force<S>, S>;
+  using Base::Base;
 
   /// Power f · V (frame-independent).
-  S dot(const Motion<S>& m) const { return data.dot(m.data); }
+  S dot(const Motion<S>& m) const { return this->data.dot(m.data); }
 };
 
 template <typename S>
