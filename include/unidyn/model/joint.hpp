@@ -98,6 +98,8 @@ struct Joint {
   bool hasAxis() const {
     return type == JointType::Revolute || type == JointType::Prismatic || type == JointType::Helical;
   }
+  /// Helical joints carry a pitch (translation per radian); no other joint has one.
+  bool hasPitch() const { return type == JointType::Helical; }
   /// Where the joint's unit quaternion (x y z w) starts in its nq coordinates: 0 (spherical), 3 (free, after the
   /// position), or −1 when it has none.
   int quaternionOffset() const {
