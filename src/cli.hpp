@@ -152,6 +152,13 @@ inline BaseMode parseBaseMode(const std::string& text) {
   throw UsageError("bad --base value '" + text + "' (expected one of: " + names + ")");
 }
 
+/// The loader's inertia policy by its command-line name (`--inertia keep|repair|reject`).
+inline InertiaPolicy parseInertiaPolicy(const std::string& text) {
+  for (InertiaPolicy p : {InertiaPolicy::Keep, InertiaPolicy::Repair, InertiaPolicy::Reject})
+    if (text == toString(p)) return p;
+  throw UsageError("bad --inertia value '" + text + "' (expected one of: keep, repair, reject)");
+}
+
 /// Rejects a repeated `option` where the last one winning would silently drop what the first one said.
 inline void requireAtMostOnce(const ParsedArgs& p, const std::string& option) {
   const auto it = p.occurrences.find(option);
@@ -210,13 +217,16 @@ struct LoadedModel {
   urdf::LoadReport report;
 };
 
-/// A URDF file as every subcommand loads it: the root link joined to the world by `base`, the warnings kept in
-/// the report (each subcommand decides where they go) rather than printed by the loader.
+/// A URDF file as every subcommand loads it: the root link joined to the world by `base`, inertias under the policy
+/// `inertia` (`--inertia`), the warnings kept in the report (each subcommand decides where they go) rather than
+/// printed by the loader.
 inline LoadedModel loadUrdf(const std::string& path, BaseMode base,
-                            const Vector3<double>& gravity = Vector3<double>::Zero()) {
+                            const Vector3<double>& gravity = Vector3<double>::Zero(),
+                            InertiaPolicy inertia = InertiaPolicy::Keep) {
   urdf::LoadOptions options;
   options.base = base;
   options.gravity = gravity;
+  options.inertia = inertia;
   options.warning = [](const std::string&) {};
   urdf::LoadReport report;
   Model<double> model = urdf::loadModel(path, options, &report);

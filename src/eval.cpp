@@ -42,6 +42,7 @@ constexpr double kQuaternionTolerance = 1e-6;
 
 constexpr const char* kUsage =
     "usage: unidyn eval ROBOT.urdf --state STATE.json [--base MODE] [--gravity GX GY GZ] [--frames A,B,...]\n"
+    "                   [--inertia keep|repair|reject]\n"
     "\n"
     "Load a URDF file, evaluate the dynamics at one state and print one JSON object:\n"
     "  nq, nv, base, gravity   the model evaluated (gravity in m/s^2, world coordinates)\n"
@@ -83,6 +84,7 @@ constexpr const char* kUsage =
     "                      systems); e.g. --gravity 0 0 -9.81\n"
     "  --frames A,B,...    frames to report, by name (links, including those merged by fixed joints; see\n"
     "                      `unidyn info ROBOT.urdf`)\n"
+    "  --inertia POLICY    inconsistent link inertias: keep (default), repair or reject (see `unidyn info --help`)\n"
     "  -h, --help          print this help\n"
     "\n"
     "Numbers are printed with enough digits to read back the same doubles. Exit status: 1 when the model or the\n"
@@ -94,12 +96,13 @@ struct EvalArgs {
   BaseMode base = BaseMode::Fixed;
   Vector3<double> gravity = urdf::LoadOptions().gravity;
   std::vector<std::string> frames;
+  InertiaPolicy inertia = InertiaPolicy::Keep;
 };
 
 EvalArgs parseEvalArgs(const std::vector<std::string>& args) {
   const ParsedArgs p =
-      parseArgs(args, {{"--state", true}, {"--base", true}, {"--gravity", true, 3}, {"--frames", true}});
-  for (const char* option : {"--state", "--base", "--gravity", "--frames"}) requireAtMostOnce(p, option);
+      parseArgs(args, {{"--state", true}, {"--base", true}, {"--gravity", true, 3}, {"--frames", true}, {"--inertia", true}});
+  for (const char* option : {"--state", "--base", "--gravity", "--frames", "--inertia"}) requireAtMostOnce(p, option);
   EvalArgs a;
   a.urdf = onePositional(p, "the URDF file");
   const auto state = p.value("--state");
@@ -107,6 +110,7 @@ EvalArgs parseEvalArgs(const std::vector<std::string>& args) {
   if (state->empty()) throw UsageError("empty --state file name");
   a.state = *state;
   if (const auto base = p.value("--base")) a.base = parseBaseMode(*base);
+  if (const auto inertia = p.value("--inertia")) a.inertia = parseInertiaPolicy(*inertia);
   if (const auto g = p.valueList("--gravity"))
     for (int k = 0; k < 3; ++k) a.gravity[k] = parseNumber((*g)[static_cast<size_t>(k)], "--gravity value");
   if (const auto frames = p.value("--frames")) {
@@ -391,11 +395,11 @@ ReducedOutput evalReduced(const Model<double>& model, const VectorXd& q, const s
 
 int runEval(const std::vector<std::string>& argv) {
   const EvalArgs args = parseEvalArgs(argv);
-  const LoadedModel loaded = loadUrdf(args.urdf, args.base, args.gravity);
+  const LoadedModel loaded = loadUrdf(args.urdf, args.base, args.gravity, args.inertia);
   const Model<double>& model = loaded.model;
   const std::vector<Index> frames = frameIds(model, args.frames);
   const State s = readState(args.state, model);
-  for (const std::string& w : loaded.report.warnings) std::cerr << "unidyn eval: warning: " << w << "\n";
+  for (const std::string& w : loaded.report.warnings) std::cerr << "unidyn eval: warning: " << args.urdf << ": " << w << "\n";
 
   Data<double> data(model);
   const MatrixXd M = crba(model, data, s.q);

@@ -1,4 +1,4 @@
-// `unidyn info ROBOT.urdf [--base MODE] [--json]`: load a URDF and describe the model it becomes — sizes, base,
+// `unidyn info ROBOT.urdf [--base MODE] [--inertia POLICY] [--json]`: load a URDF and describe the model it becomes — sizes, base,
 // mass, the joints with their coordinates, force laws and limits, the frames, mimic joints and loader warnings.
 
 #include <algorithm>
@@ -17,7 +17,7 @@ namespace {
 using Json = nlohmann::ordered_json;  // keys in the order written: the output reads top-down
 
 constexpr const char* kUsage =
-    "usage: unidyn info ROBOT.urdf [--base MODE] [--json]\n"
+    "usage: unidyn info ROBOT.urdf [--base MODE] [--inertia keep|repair|reject] [--json]\n"
     "\n"
     "Load a URDF file and describe the unidyn model it becomes: bodies, nq, nv, base mode, total mass, gravity;\n"
     "the joints in model order with type, q and v index and width, force law per DoF and limits; the frames\n"
@@ -26,6 +26,11 @@ constexpr const char* kUsage =
     "options:\n"
     "  --base MODE   how the root link is joined to the world: fixed (default), free-floating, free-flying,\n"
     "                flexible, or mobile (planar base joint)\n"
+    "  --inertia POLICY  links whose inertia is not physically consistent (relative to its trace: rounding\n"
+    "                never counts): keep (default) loads them as written, as Pinocchio does, with a warning each;\n"
+    "                repair replaces each by the nearest consistent inertia and gives a body that a joint moves\n"
+    "                without any inertia a small bound (1e-4 kg, 1e-8 kg m^2); reject refuses the file. A joint\n"
+    "                that moves no inertia is an error unless repair. Warnings and changes go to stderr too.\n"
     "  --json        print one JSON object instead of tables (infinite limits are null)\n"
     "  -h, --help    print this help\n"
     "\n"
@@ -36,14 +41,16 @@ constexpr const char* kUsage =
 struct InfoArgs {
   std::string path;
   BaseMode base = BaseMode::Fixed;
+  InertiaPolicy inertia = InertiaPolicy::Keep;
   bool json = false;
 };
 
 InfoArgs parseInfoArgs(const std::vector<std::string>& args) {
-  const ParsedArgs p = parseArgs(args, {{"--base", true}, {"--json", false}});
+  const ParsedArgs p = parseArgs(args, {{"--base", true}, {"--inertia", true}, {"--json", false}});
   InfoArgs a;
   a.path = onePositional(p, "the URDF file");
   if (const auto base = p.value("--base")) a.base = parseBaseMode(*base);
+  if (const auto inertia = p.value("--inertia")) a.inertia = parseInertiaPolicy(*inertia);
   a.json = p.has("--json");
   return a;
 }
@@ -52,7 +59,7 @@ InfoArgs parseInfoArgs(const std::vector<std::string>& args) {
 
 using Loaded = LoadedModel;  // the loader's warnings are in the report: both outputs list them
 
-Loaded load(const InfoArgs& args) { return loadUrdf(args.path, args.base); }
+Loaded load(const InfoArgs& args) { return loadUrdf(args.path, args.base, Vector3<double>::Zero(), args.inertia); }
 
 /// Orientation of frame B in A (the axes of B in A-coordinates) as URDF roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r).
 Vector3<double> rollPitchYaw(const Matrix3<double>& R) {
@@ -133,7 +140,7 @@ Json describeJson(const Loaded& m, const std::string& path) {
     o["body"] = model.bodyName(i);
     o["parent_body"] = i == 0 ? Json(nullptr) : Json(model.bodyName(model.parent(i)));
     if (j.hasAxis()) o["axis"] = numbers(j.axis);
-    if (j.type == JointType::Helical) o["pitch"] = number(j.pitch);
+    if (j.hasPitch()) o["pitch"] = number(j.pitch);
     o["force_laws"] = laws;
     o["active"] = is_active;
     o["lower"] = numbers(model.lowerLimits().segment(model.qIndex(i), j.nq));
@@ -279,6 +286,8 @@ void printTables(const Loaded& m, const std::string& path, std::ostream& os) {
 int runInfo(const std::vector<std::string>& argv) {
   const InfoArgs args = parseInfoArgs(argv);
   const Loaded m = load(args);
+  for (const urdf::InertiaIssue& issue : m.report.inertia)  // what the inertia policy kept or changed: on stderr too
+    std::cerr << "unidyn info: warning: " << args.path << ": " << issue.message << "\n";
   if (args.json) {
     // invalid UTF-8 in names is replaced rather than thrown on
     std::cout << describeJson(m, args.path).dump(2, ' ', false, Json::error_handler_t::replace) << "\n";

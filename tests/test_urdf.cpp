@@ -1,6 +1,10 @@
 // URDF import: the mapping to the unified model, and every error case naming the file and the culprit.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <random>
+#include <sstream>
+
 #include "support/random_model.hpp"
 #include "unidyn/io/urdf.hpp"
 
@@ -114,6 +118,12 @@ TEST_CASE("URDF errors name the file and the culprit", "[urdf]") {
     CHECK_THROWS_AS(load(xml), unidyn::urdf::UrdfError);
     CHECK_THROWS_WITH(load(xml), Contains("test.urdf") && Contains(culprit));
   };
+  const auto expectRejected = [](const std::string& xml, const std::string& culprit) {  // InertiaPolicy::Reject
+    INFO(xml);
+    unidyn::urdf::LoadOptions opt;
+    opt.inertia = InertiaPolicy::Reject;
+    CHECK_THROWS_WITH(load(xml, opt), Contains("test.urdf") && Contains(culprit));
+  };
   const std::string two = link("base") + link("l1");
   expectError("<robot name=\"r\"><link name=\"a\"></robot>", "invalid URDF");                        // malformed XML
   expectError("this is not xml", "invalid URDF");
@@ -125,10 +135,10 @@ TEST_CASE("URDF errors name the file and the culprit", "[urdf]") {
   expectError(robot(link("base") + link("l1", "<inertial><mass value=\"-1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>"),
                     joint("j1", "revolute", "base", "l1")),
               "link 'l1': mass must not be negative");
-  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"-1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+  expectRejected(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"-1\" iyz=\"0\" izz=\"1\"/></inertial>"),
                     joint("j1", "revolute", "base", "l1")),
               "link 'l1': rotational inertia about the centre of mass is not positive semi-definite");
-  expectError(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"1\"/></inertial>"),
+  expectRejected(robot(link("base") + link("l1", "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"1\"/></inertial>"),
                     joint("j1", "revolute", "base", "l1")),
               "link 'l1': principal moments");
   expectError(robot(link("base") + link("l1", "<inertial><mass value=\"nan\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial>"),
@@ -185,4 +195,187 @@ TEST_CASE("URDF end-effectors, flexible base springs, planar axis sign, director
   CHECK_THROWS_WITH(load(robot(link("base") + link("l1"), joint("j1", "planar", "base", "l1", "<axis xyz=\"0 0 -1\"/>"))),
                     Contains("joint 'j1': planar joints are supported with axis (0 0 1) only"));
   CHECK_THROWS_WITH(unidyn::urdf::loadModel(UNIDYN_SOURCE_DIR), Contains("is a directory"));
+}
+
+// ---- the inertia policy (io/inertia_policy.hpp) ---------------------------------------------------------------
+
+namespace {
+std::string inertial(const std::string& mass, const std::string& xyz, const std::string& rpy, const Vector3<S>& d,
+                     const Vector3<S>& off = Vector3<S>::Zero()) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "<inertial><origin xyz=\"" << xyz << "\" rpy=\"" << rpy << "\"/><mass value=\"" << mass << "\"/><inertia ixx=\""
+     << d[0] << "\" ixy=\"" << off[0] << "\" ixz=\"" << off[1] << "\" iyy=\"" << d[1] << "\" iyz=\"" << off[2]
+     << "\" izz=\"" << d[2] << "\"/></inertial>";
+  return os.str();
+}
+std::string oneJoint(const std::string& l1_inertial) {
+  return robot(link("base") + link("l1", l1_inertial), joint("j1", "revolute", "base", "l1"));
+}
+unidyn::urdf::LoadOptions policy(InertiaPolicy p) {
+  unidyn::urdf::LoadOptions opt;
+  opt.inertia = p;
+  return opt;
+}
+
+// Dykstra's alternating projections onto the three half-spaces x_i + x_j ≥ x_k: converges to the Euclidean
+// projection onto their intersection, independently of the loader's active-set solution.
+Vector3<S> dykstra(const Vector3<S>& l) {
+  const Matrix3<S> a = (Matrix3<S>() << -1, 1, 1, 1, -1, 1, 1, 1, -1).finished();
+  Vector3<S> x = l;
+  Matrix3<S> p = Matrix3<S>::Zero();  // column k: the correction of half-space k
+  for (int it = 0; it < 20000; ++it)
+    for (int k = 0; k < 3; ++k) {
+      const Vector3<S> y = x + p.col(k);
+      const Vector3<S> ak = a.row(k).transpose();
+      const S viol = ak.dot(y);
+      x = viol < 0 ? Vector3<S>(y - viol / ak.squaredNorm() * ak) : y;
+      p.col(k) = y - x;
+    }
+  return x;
+}
+}  // namespace
+
+TEST_CASE("inertia policy keep: loads an inconsistent link as written, one warning naming file and link", "[urdf][inertia]") {
+  const std::string xml = oneJoint(inertial("1", "0.1 0 0", "0 0 0", {0.1, 0.1, 1}));  // 0.1 + 0.1 < 1
+  std::vector<std::string> seen;
+  unidyn::urdf::LoadOptions opt;
+  opt.warning = [&](const std::string& w) { seen.push_back(w); };
+  unidyn::urdf::LoadReport rep;
+  const Model<S> m = unidyn::urdf::loadModelFromString(xml, opt, &rep, "test.urdf");
+  const RigidInertia<S> written = RigidInertia<S>::fromMassComInertia(1, {0.1, 0, 0}, Vector3<S>(0.1, 0.1, 1).asDiagonal());
+  CHECK(relErr(m.inertia(1).toMatrix(), written.toMatrix()) < 1e-15);
+  REQUIRE(seen.size() == 1);
+  CHECK_THAT(seen[0], Contains("test.urdf") && Contains("link 'l1'") && Contains("triangle inequality") &&
+                          Contains("as written") && Contains("'repair'") && Contains("'reject'"));
+  REQUIRE(rep.inertia.size() == 1);
+  CHECK(rep.inertia[0].link == "l1");
+  CHECK(rep.inertia[0].body == "l1");
+  CHECK(rep.inertia[0].action == "kept as written");
+  // the default is keep
+  CHECK(unidyn::urdf::LoadOptions().inertia == InertiaPolicy::Keep);
+  // reject: today's strict error, naming the link
+  CHECK_THROWS_WITH(load(xml, policy(InertiaPolicy::Reject)),
+                    Contains("test.urdf") && Contains("link 'l1'") && Contains("triangle inequality"));
+}
+
+TEST_CASE("inertia policy repair: the nearest consistent inertia, checked against an eigen-decomposition", "[urdf][inertia]") {
+  struct Case {
+    Vector3<S> moments, off;  // as written (diagonal, then ixy ixz iyz), about the COM in the inertial frame
+    std::string rpy;
+  };
+  const Case cases[] = {
+      {{0.1, 0.1, 1}, {0, 0, 0}, "0 0 0"},           // triangle inequality only
+      {{-1, 2, 3}, {0, 0, 0}, "0.3 -0.2 0.5"},        // a negative moment and the triangle: two constraints active
+      {{1, -0.5, 1}, {0.2, 0, 0.1}, "1 0.5 -0.7"},   // not positive semi-definite, off-diagonal terms
+      {{0.02, 0.03, 0.2}, {0.01, -0.02, 0.005}, "0 1.2 0"},
+  };
+  for (const Case& c : cases) {
+    const std::string xml = oneJoint(inertial("2", "0.1 -0.2 0.3", c.rpy, c.moments, c.off));
+    unidyn::urdf::LoadReport rep_keep, rep;
+    const Model<S> kept = load(xml, {}, &rep_keep);
+    const Model<S> m = load(xml, policy(InertiaPolicy::Repair), &rep);
+    INFO(xml);
+    REQUIRE(rep.inertia.size() == 1);
+    CHECK_THAT(rep.inertia[0].action, Contains("repaired"));
+    CHECK_THAT(rep.warnings.back(), Contains("link 'l1'") && Contains("repaired"));
+    const RigidInertia<S>& before = kept.inertia(1);
+    const RigidInertia<S>& after = m.inertia(1);
+    CHECK(after.mass == before.mass);
+    CHECK(relErr(after.com(), before.com()) < 1e-15);
+    CHECK(inertiaViolation(after).empty());
+    // independent: the eigen-decomposition of Ī as written; the repaired Ī is diagonal in the same axes, its moments
+    // the Euclidean projection of the written ones onto the triangle cone (Dykstra)
+    const Matrix3<S> Ib = before.inertiaAboutCom(), Ia = after.inertiaAboutCom();
+    const Eigen::SelfAdjointEigenSolver<Matrix3<S>> es(Ib);
+    const Matrix3<S> D = es.eigenvectors().transpose() * Ia * es.eigenvectors();
+    CHECK(relErr(Matrix3<S>(D.diagonal().asDiagonal()), D) < 1e-12);
+    const Vector3<S> expected = dykstra(es.eigenvalues());
+    CHECK(relErr(D.diagonal(), expected) < 1e-9);
+    // nearest: no random consistent inertia with these axes or others is closer (Frobenius)
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<S> U(-1, 1);
+    const S d_best = (Ia - Ib).norm();
+    for (int k = 0; k < 2000; ++k) {
+      const Matrix3<S> R = Eigen::Quaternion<S>(U(rng), U(rng), U(rng), U(rng)).normalized().toRotationMatrix();
+      Vector3<S> l = (expected + 0.3 * Vector3<S>(U(rng), U(rng), U(rng))).cwiseAbs();
+      if (l[0] + l[1] < l[2] || l[0] + l[2] < l[1] || l[1] + l[2] < l[0]) continue;
+      const Matrix3<S> Rm = k % 2 ? Matrix3<S>(es.eigenvectors()) : Matrix3<S>(es.eigenvectors() * R);
+      CHECK((Rm * l.asDiagonal() * Rm.transpose() - Ib).norm() >= d_best * (1 - 1e-12));
+    }
+  }
+  // the first case by hand: principal moments (0.1, 0.1, 1), 0.8 short of the triangle inequality → 0.8 / 3 moved
+  // from the largest to each of the others; the other half-spaces inactive
+  const Model<S> m = load(oneJoint(inertial("1", "0 0 0", "0 0 0", {0.1, 0.1, 1})), policy(InertiaPolicy::Repair));
+  const S t = 0.8 / 3;
+  CHECK(relErr(m.inertia(1).I, Matrix3<S>(Vector3<S>(0.1 + t, 0.1 + t, 1 - t).asDiagonal())) < 1e-15);
+  // (-1, 2, 3) → (0, 2.5, 2.5): two constraints active
+  const Model<S> m2 = load(oneJoint(inertial("1", "0 0 0", "0 0 0", {-1, 2, 3})), policy(InertiaPolicy::Repair));
+  CHECK(relErr(m2.inertia(1).I, Matrix3<S>(Vector3<S>(0, 2.5, 2.5).asDiagonal())) < 1e-15);
+}
+
+TEST_CASE("an explicit zero mass is a massless link; with rotational inertia, the policy decides", "[urdf][inertia]") {
+  // mass 0 and no inertia: the same model as no <inertial>, no warning
+  unidyn::urdf::LoadReport rep;
+  const std::string zero = inertial("0", "0 0 0.1", "0 0 0", Vector3<S>::Zero());
+  const std::string two = robot(link("base") + link("mid", zero) + link("l2"),
+                                joint("j1", "revolute", "base", "mid") +
+                                    joint("j2", "revolute", "mid", "l2", "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>"));
+  const Model<S> m = load(two, policy(InertiaPolicy::Reject), &rep);
+  CHECK(m.inertia(1).mass == 0.0);
+  CHECK(m.inertia(1).I.isZero(0.0));
+  CHECK(rep.warnings.empty());
+  // Bolt's FL_FOOT: mass 0 with rotational inertia. keep: as written (as Pinocchio); repair: massless; reject: error
+  const std::string foot = inertial("0.00000000", "0 0 0.00035767", "0 0 0", {0.00000057, 0.00000084, 0.00000053});
+  const std::string bolt = robot(link("base") + link("mid", foot) + link("l2"),
+                                 joint("j1", "revolute", "base", "mid") +
+                                     joint("j2", "revolute", "mid", "l2", "<axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>"));
+  const Model<S> kept = load(bolt, {}, &rep);
+  CHECK(kept.inertia(1).mass == 0.0);
+  CHECK(kept.inertia(1).I(1, 1) == 0.00000084);
+  REQUIRE(rep.inertia.size() == 1);
+  CHECK_THAT(rep.warnings[0], Contains("link 'mid'") && Contains("mass 0"));
+  const Model<S> repaired = load(bolt, policy(InertiaPolicy::Repair), &rep);
+  CHECK(repaired.inertia(1).I.isZero(0.0));
+  CHECK_THAT(rep.warnings[0], Contains("link 'mid'") && Contains("massless"));
+  CHECK_THROWS_WITH(load(bolt, policy(InertiaPolicy::Reject)), Contains("link 'mid'") && Contains("mass 0"));
+}
+
+TEST_CASE("rounding-level violations are not violations: tests relative to the inertia's trace", "[urdf][inertia]") {
+  // iCub's l_ankle_2: a point mass off the origin whose written inertia is rounding (ixz = 1.35525e-20): principal
+  // moments (-1.4e-20, 0, 1.4e-20) against tr I = 2 m |c|^2 = 1.7e-3
+  unidyn::urdf::LoadReport rep;
+  const std::string icub = "<inertial><mass value=\"0.2675\"/><origin xyz=\"0.008 0 0.0553\" rpy=\"0 -0 0\"/>"
+                           "<inertia ixx=\"0\" ixy=\"0\" ixz=\"1.35525e-20\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial>";
+  const std::string xml = robot(link("base") + link("l1") + link("ankle", icub),
+                                joint("j1", "revolute", "base", "l1") + joint("jf", "fixed", "l1", "ankle", "", "<origin xyz=\"0.3 0.1 0\" rpy=\"0.3 0.2 0.1\"/>"));
+  CHECK_NOTHROW(load(xml, policy(InertiaPolicy::Reject), &rep));
+  CHECK(rep.warnings.empty());
+  // while a small body's real violation, far above rounding at its own scale, still counts
+  CHECK_THROWS_WITH(load(oneJoint(inertial("1", "0 0 0", "0 0 0", {1e-6, 1e-6, 2.1e-6})), policy(InertiaPolicy::Reject)),
+                    Contains("triangle inequality"));
+}
+
+TEST_CASE("a joint that moves no inertia: an error under keep naming it and repair; repair bounds its body", "[urdf][inertia]") {
+  const std::string xml = robot(link("base") + link("finger", ""), joint("j1", "revolute", "base", "finger"));
+  CHECK_THROWS_WITH(load(xml), Contains("test.urdf") && Contains("joint 'j1' (body 'finger')") && Contains("no inertia") &&
+                                   Contains("'repair'"));
+  CHECK_THROWS_WITH(load(xml, policy(InertiaPolicy::Reject)), Contains("joint 'j1'"));
+  unidyn::urdf::LoadOptions opt = policy(InertiaPolicy::Repair);
+  unidyn::urdf::LoadReport rep;
+  const Model<S> m = load(xml, opt, &rep);
+  CHECK(m.inertia(1).mass == opt.bound_mass);
+  CHECK(relErr(m.inertia(1).I, Matrix3<S>(opt.bound_inertia * Matrix3<S>::Identity())) < 1e-15);
+  CHECK(jointsMovingNoInertia(m, neutral(m)).empty());
+  REQUIRE(rep.inertia.size() == 1);
+  CHECK(rep.inertia[0].joint == "j1");
+  CHECK(rep.inertia[0].body == "finger");
+  CHECK_THAT(rep.warnings.back(), Contains("joint 'j1'") && Contains("bounded"));
+  // the bounds are the caller's; a point mass on the axis keeps its mass and gains the rotational bound
+  opt.bound_mass = 0.5;
+  opt.bound_inertia = 1e-3;
+  CHECK(load(xml, opt).inertia(1).mass == 0.5);
+  const Model<S> p = load(oneJoint(inertial("2", "0 0 0", "0 0 0", Vector3<S>::Zero())), opt);
+  CHECK(p.inertia(1).mass == 2.0);
+  CHECK(relErr(p.inertia(1).I, Matrix3<S>(1e-3 * Matrix3<S>::Identity())) < 1e-15);
 }

@@ -3,13 +3,15 @@
 ///
 /// - The root link becomes the base (body 0) and its joint `root_joint`; the base mode is the caller's choice.
 /// - Joint order: depth first from the root, the children of a link in urdfdom's order (by joint name, as
-///   Pinocchio's parser); `q`/`v` follow it.
+///   Pinocchio's parser); `q`/`v` follow it. The tree is walked iteratively: any depth that fits in memory loads.
 /// - revolute, continuous → revolute (continuous: no position limits, q = θ); prismatic; floating → free
 ///   (q = position, quaternion x y z w); planar → planar (the joint's axis must be its z axis); fixed → merged:
 ///   the child's inertia is lumped into the moving body that carries it (exactly, by the parallel-axis rule) and
 ///   the child link stays reachable as a frame of that name.
-/// - Links without <inertial> are massless, and point masses (zero rotational inertia) are accepted; a model in
-///   which a joint would then move no inertia is rejected, naming the joint.
+/// - Links without <inertial> or with mass 0 and no inertia are massless, and point masses (zero rotational inertia)
+///   are accepted. Inertias that are not physically consistent follow LoadOptions::inertia (io/inertia_policy.hpp:
+///   keep as written with a warning, by default; repair; reject); a joint that would move no inertia is an error
+///   naming it, unless the policy is repair (which bounds its body's inertia).
 /// - Mimic joints are loaded as independent joints, with a warning (as Pinocchio does by default).
 /// - Axes that are not unit length are normalised, with a warning; a zero axis is an error.
 /// Every error is a UrdfError whose message starts with the file (or "<string>") and names the link or joint.
@@ -17,10 +19,9 @@
 /// Before urdfdom sees the text, guards against its failure modes: rejected are XML nested deeper than kMaxXmlDepth
 /// (TinyXML parses recursively and overflows the stack), joint cycles (urdfdom accepts some and leaks the model on
 /// the others), '%' in numeric attributes and material names (urdfdom uses them as printf formats on errors), and
-/// NUL characters (TinyXML reads past the end of the text on a cut-off UTF-8 sequence; it is also given padding).
+/// NUL characters (TinyXML reads past the end of the text on a cut-off UTF-8 sequence; it is also given padding):
+/// io/urdf_guards.hpp.
 
-#include <console_bridge/console.h>
-#include <tinyxml.h>  // urdfdom 3's XML parser (its CMake target links it)
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -33,6 +34,8 @@
 #include <set>
 #include <sstream>
 
+#include "unidyn/io/inertia_policy.hpp"
+#include "unidyn/io/urdf_guards.hpp"
 #include "unidyn/model/builder.hpp"
 
 namespace unidyn::urdf {
@@ -61,6 +64,12 @@ struct LoadOptions {
   std::vector<std::string> end_effectors;
   std::vector<PassiveJoint> passive;
   Vector3<double> gravity = Vector3<double>::Zero();
+  /// Links whose inertia is not physically consistent, joints that move no inertia: io/inertia_policy.hpp.
+  InertiaPolicy inertia = InertiaPolicy::Keep;
+  /// InertiaPolicy::Repair's lower bounds for the body of a joint that moves no inertia (MuJoCo's boundmass and
+  /// boundinertia): its mass in kg and its principal moments about the centre of mass in kg m^2 (those of a
+  /// 0.1 g body 1 cm across: small against any robot part, large enough to keep the dynamics well conditioned).
+  double bound_mass = 1e-4, bound_inertia = 1e-8;
   /// Called with each warning (mimic joints, normalised axes); by default they go to std::cerr.
   std::function<void(const std::string&)> warning;
 };
@@ -74,136 +83,10 @@ struct LoadReport {
   std::vector<std::string> warnings;
   std::vector<std::string> merged_links;  // links carried by fixed joints, now frames on their moving body
   std::vector<Mimic> mimics;
+  std::vector<InertiaIssue> inertia;  // what the inertia policy found and did (also in warnings)
 };
-
-/// Deepest element nesting accepted (TinyXML recurses once per level; URDFs nest about 5 deep).
-constexpr size_t kMaxXmlDepth = 256;
 
 namespace detail {
-
-// An upper bound of the element nesting depth TinyXML reaches parsing `s`: start tags that are not self-closing
-// ("<" + letter, '_' or a non-ASCII byte, up to ">" outside quoted values) open a level, end tags close one;
-// comments, CDATA and other "<" constructs are skipped the way TinyXML skips them.
-inline size_t xmlNestingDepth(const std::string& s) {
-  size_t depth = 0, deepest = 0, i = 0;
-  const size_t n = s.size();
-  const auto skipPast = [&](const char* end, size_t from) {
-    const size_t e = s.find(end, from);
-    return e == std::string::npos ? n : e + std::char_traits<char>::length(end);
-  };
-  while ((i = s.find('<', i)) != std::string::npos) {
-    const unsigned char c = i + 1 < n ? static_cast<unsigned char>(s[i + 1]) : 0;
-    if (s.compare(i, 4, "<!--") == 0) {
-      i = skipPast("-->", i + 4);
-    } else if (s.compare(i, 9, "<![CDATA[") == 0) {
-      i = skipPast("]]>", i + 9);
-    } else if (c == '/') {
-      if (depth > 0) --depth;
-      i += 2;
-    } else if (std::isalpha(c) || c == '_' || c >= 127) {
-      size_t j = i + 1;
-      char quote = 0;
-      for (; j < n; ++j) {
-        if (quote) {
-          if (s[j] == quote) quote = 0;
-        } else if (s[j] == '"' || s[j] == '\'') {
-          quote = s[j];
-        } else if (s[j] == '>') {
-          break;
-        }
-      }
-      if (!(j < n && s[j - 1] == '/')) deepest = std::max(deepest, ++depth);
-      i = j;
-    } else {
-      i = skipPast(">", i + 1);  // declaration, DOCTYPE, anything else TinyXML reads as "unknown"
-    }
-  }
-  return deepest;
-}
-
-// What urdfdom 3 would mishandle in `xml`, as an error message ("" if nothing), checked on TinyXML's parse of it:
-// - a cycle of joints (parent link → child link). urdfdom links each link to its children by shared_ptr, so a cycle
-//   is a reference cycle: it accepts some (a link its own parent, a cycle the root does not reach) and leaks the
-//   parsed model when it rejects the URDF for another reason.
-// - '%' in a numeric attribute of a link, joint or material, or in a material name. On a parse error urdfdom passes
-//   such text to console_bridge as the printf format ("%n" writes through a garbage pointer). A numeric value with a
-//   '%' is invalid anyway.
-inline std::string urdfdomPrecheck(const std::string& xml) {
-  TiXmlDocument doc;
-  doc.Parse(xml.c_str());
-  const TiXmlElement* robot = doc.FirstChildElement("robot");
-  if (!robot) return "";
-  static const std::set<std::string> numeric{
-      "xyz", "rpy", "value", "size", "radius", "length", "scale", "rgba", "ixx", "ixy", "ixz", "iyy", "iyz", "izz",
-      "lower", "upper", "effort", "velocity", "damping", "friction", "soft_lower_limit", "soft_upper_limit",
-      "k_position", "k_velocity", "rising", "falling", "multiplier", "offset"};
-  for (const TiXmlElement* top = robot->FirstChildElement(); top; top = top->NextSiblingElement()) {
-    const std::string kind = top->ValueStr();
-    if (kind != "link" && kind != "joint" && kind != "material") continue;
-    std::vector<const TiXmlElement*> todo{top};  // depth-first over the subtree (at most kMaxXmlDepth deep)
-    while (!todo.empty()) {
-      const TiXmlElement* e = todo.back();
-      todo.pop_back();
-      for (const TiXmlAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
-        const std::string name = a->Name(), value = a->Value();
-        if (value.find('%') == std::string::npos) continue;
-        if (numeric.count(name) || (e->ValueStr() == "material" && name == "name"))
-          return "'%' in attribute '" + name + "' of <" + e->ValueStr() + "> (\"" + value + "\") is not supported";
-      }
-      for (const TiXmlElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) todo.push_back(c);
-    }
-  }
-  std::map<std::string, std::vector<std::pair<std::string, std::string>>> children;  // link → (joint, child link)
-  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
-    const TiXmlElement* p = j->FirstChildElement("parent");
-    const TiXmlElement* c = j->FirstChildElement("child");
-    const char* name = j->Attribute("name");
-    const char* parent = p ? p->Attribute("link") : nullptr;
-    const char* child = c ? c->Attribute("link") : nullptr;
-    if (name && parent && child) children[parent].emplace_back(name, child);
-  }
-  std::map<std::string, int> state;  // 1: on the depth-first path, 2: done
-  for (const auto& start : children) {
-    if (state[start.first]) continue;
-    state[start.first] = 1;
-    std::vector<std::pair<std::string, size_t>> path{{start.first, 0}};
-    while (!path.empty()) {
-      const std::string link = path.back().first;
-      const size_t k = path.back().second++;
-      const auto it = children.find(link);
-      if (it == children.end() || k >= it->second.size()) {
-        state[link] = 2;
-        path.pop_back();
-        continue;
-      }
-      const std::string& child = it->second[k].second;
-      int& st = state[child];
-      if (st == 1) return "joint '" + it->second[k].first + "' closes a cycle (the joints must form a tree)";
-      if (st == 0) {
-        st = 1;
-        path.emplace_back(child, 0);
-      }
-    }
-  }
-  return "";
-}
-
-// Collects console_bridge messages while alive (urdfdom logs its parse errors there) and restores the
-// previous handler afterwards. console_bridge's handler is process-global: do not load from two threads at once.
-class CaptureLog : public console_bridge::OutputHandler {
- public:
-  CaptureLog() { console_bridge::useOutputHandler(this); }
-  ~CaptureLog() override { console_bridge::restorePreviousOutputHandler(); }
-  CaptureLog(const CaptureLog&) = delete;
-  CaptureLog& operator=(const CaptureLog&) = delete;
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages_ += (messages_.empty() ? "" : "; ") + text;
-  }
-  const std::string& messages() const { return messages_; }
-
- private:
-  std::string messages_;
-};
 
 inline Transform<double> toTransform(const ::urdf::Pose& p, const std::string& what) {
   double x, y, z, w;
@@ -228,7 +111,7 @@ inline RigidInertia<double> toInertia(const ::urdf::Link& link, const std::strin
   if (in.mass == 0.0 && I.isZero(0.0)) return RigidInertia<double>::Zero();
   const Matrix3<double> R = X.rotationMatrix();
   const RigidInertia<double> M = RigidInertia<double>::fromMassComInertia(in.mass, X.r, R * I * R.transpose());
-  validate::inertia(M, what, /*degenerate=*/true);
+  validate::inertia(M, what, /*degenerate=*/true, /*consistent=*/false);  // physics: the policy's (Loader::addLink)
   return M;
 }
 
@@ -265,18 +148,39 @@ struct Loader {
   std::map<std::string, std::string> parent_joint;  // link → the joint that reached it from the root
 
   // Link `link` rides on bodies[b] with X_BL from the body frame to the link frame.
-  void visit(const ::urdf::Link& link, size_t b, const Transform<double>& X_BL) {
-    const std::string lwhat = "link '" + link.name + "'";
-    bodies[b].inertia += toInertia(link, lwhat).transformedBack(X_BL);
+  void addLink(const ::urdf::Link& link, size_t b, const Transform<double>& X_BL) {
+    const RigidInertia<double> M = linkInertiaUnderPolicy(toInertia(link, "link '" + link.name + "'"), opt.inertia,
+                                                          link.name, bodies[b].name, report.inertia, report.warnings);
+    bodies[b].inertia += M.transformedBack(X_BL);
     if (link.name != bodies[b].name) {
       frames.push_back({link.name, bodies[b].name, X_BL});
       report.merged_links.push_back(link.name);
     }
-    for (const auto& jp : link.child_joints) {
-      const ::urdf::Joint& j = *jp;
+  }
+
+  // Depth first from the root, a link's child joints in urdfdom's order, each joint's subtree before the next: an
+  // explicit stack of the joints still to take, with the body and placement of their parent link (a recursion
+  // would overflow the call stack on deep chains).
+  void walk(const ::urdf::Link& root) {
+    struct Todo {
+      const ::urdf::Link* parent;
+      const ::urdf::Joint* joint;
+      size_t body;
+      Transform<double> X_BL;
+    };
+    std::vector<Todo> todo;
+    const auto push = [&](const ::urdf::Link& l, size_t b, const Transform<double>& X_BL) {
+      for (auto it = l.child_joints.rbegin(); it != l.child_joints.rend(); ++it) todo.push_back({&l, it->get(), b, X_BL});
+    };
+    addLink(root, 0, Transform<double>());
+    push(root, 0, Transform<double>());
+    while (!todo.empty()) {
+      const Todo t = todo.back();
+      todo.pop_back();
+      const ::urdf::Joint& j = *t.joint;
       const std::string jwhat = "joint '" + j.name + "'";
       ::urdf::LinkConstSharedPtr c;
-      for (const auto& cl : link.child_links)
+      for (const auto& cl : t.parent->child_links)
         if (cl->name == j.child_link_name) c = cl;
       if (!c) validate::fail(jwhat + ": child link '" + j.child_link_name + "' not found");
       // urdfdom accepts a link with several parent joints: each would repeat its subtree (exponentially, when nested)
@@ -289,14 +193,15 @@ struct Loader {
         report.warnings.push_back(jwhat + " mimics '" + j.mimic->joint_name + "': loaded as an independent joint");
       }
       if (j.type == ::urdf::Joint::FIXED) {
-        visit(*c, b, X_LJ * X_BL);
+        addLink(*c, t.body, X_LJ * t.X_BL);
+        push(*c, t.body, X_LJ * t.X_BL);
         continue;
       }
       Body nb;
       nb.name = c->name;
-      nb.parent = bodies[b].name;
+      nb.parent = bodies[t.body].name;
       nb.joint_name = j.name;
-      nb.placement = X_LJ * X_BL;
+      nb.placement = X_LJ * t.X_BL;
       switch (j.type) {
         case ::urdf::Joint::REVOLUTE:
         case ::urdf::Joint::CONTINUOUS: nb.joint = Joint<double>::revolute(unitAxis(j, jwhat, report)); break;
@@ -321,13 +226,38 @@ struct Loader {
         nb.effort = j.limits->effort;
       }
       bodies.push_back(nb);
-      visit(*c, bodies.size() - 1, Transform<double>());
+      addLink(*c, bodies.size() - 1, Transform<double>());
+      push(*c, bodies.size() - 1, Transform<double>());
     }
   }
 
+  // The model, with the inertia policy's last rule: joints that move no inertia are an error, or under repair
+  // their bodies are bounded (boundInertia) and the model built again.
   Model<double> build() {
+    Model<double> m = buildOnce();
+    const std::vector<Index> singular = jointsMovingNoInertia(m, neutral(m));
+    if (singular.empty()) return m;
+    if (opt.inertia != InertiaPolicy::Repair) validate::fail(movesNoInertia(m, singular[0]));
+    for (Index i : singular) {
+      for (Body& bd : bodies) {
+        if (bd.name != m.bodyName(i)) continue;
+        bd.inertia = boundInertia(bd.inertia, opt.bound_mass, opt.bound_inertia);
+        const std::string problem = "the bodies it moves have no inertia along its motion (singular dynamics)";
+        const std::string action = "bounded: body '" + bd.name + "' now has mass " + validate::num(bd.inertia.mass) +
+                                   " kg, principal moments " + validate::vec(principalMoments(bd.inertia).eigenvalues()) +
+                                   " kg m^2 (LoadOptions bound_mass, bound_inertia)";
+        report.warnings.push_back("joint '" + m.jointName(i) + "' (body '" + bd.name + "'): " + problem + "; " + action);
+        report.inertia.push_back({"", m.jointName(i), bd.name, problem, action, report.warnings.back()});
+      }
+    }
+    return buildOnce(/*check_joints=*/true);
+  }
+
+  Model<double> buildOnce(bool check_joints = false) {
     ModelBuilder<double> b;
     b.allowDegenerateInertias();
+    b.allowInconsistentInertias(opt.inertia == InertiaPolicy::Keep);  // a lumped body holds its links' violations
+    b.checkJointInertia(check_joints);
     const Body& root = bodies[0];
     b.setBase(root.name, root.inertia, opt.base, opt.mobile_joint, "root_joint");
     const double inf = std::numeric_limits<double>::infinity();
@@ -386,7 +316,15 @@ inline Model<double> loadModelFromString(const std::string& xml, const LoadOptio
     detail::Loader loader{options, rep, {}, {}, {}};
     loader.bodies.push_back(detail::Loader::Body{root->name, "", "root_joint", Joint<double>::fixed(), Transform<double>(),
                                                  RigidInertia<double>::Zero()});
-    loader.visit(*root, 0, Transform<double>());
+    // urdfdom's links own their children (shared_ptr): destroying a deep chain would recurse once per link. Every
+    // link is also owned by links_, so cutting the child lists (on every exit) lets each go on its own.
+    struct CutLinks {
+      ::urdf::ModelInterface& m;
+      ~CutLinks() {
+        for (auto& named : m.links_) named.second->child_links.clear();
+      }
+    } cut{*urdf};
+    loader.walk(*root);
     Model<double> model = loader.build();
     for (const std::string& w : rep.warnings) {
       if (options.warning) options.warning(source + ": " + w);

@@ -207,6 +207,9 @@ inline std::string toUrdf(const Model<double>& model, const std::string& robot_n
     frame_joint[static_cast<size_t>(f)] = name;
   }
 
+  std::vector<std::vector<Index>> frames_of(static_cast<size_t>(model.bodies()));  // each body's declared frames
+  for (Index f = model.bodies(); f < model.frames(); ++f) frames_of[static_cast<size_t>(model.frame(f).body)].push_back(f);
+
   writer_detail::Writer w;
   std::ostringstream& os = w.os();
   os << "<?xml version=\"1.0\"?>\n";
@@ -283,9 +286,8 @@ inline std::string toUrdf(const Model<double>& model, const std::string& robot_n
       os << "    </inertial>\n";
       os << "  </link>\n";
     }
-    for (Index f = model.bodies(); f < model.frames(); ++f) {
+    for (Index f : frames_of[static_cast<size_t>(i)]) {
       const Frame<double>& fr = model.frame(f);
-      if (fr.body != i) continue;
       os << "  <joint name=\"" << escape(frame_joint[static_cast<size_t>(f)]) << "\" type=\"fixed\">\n";
       os << "    <parent link=\"" << escape(model.bodyName(i)) << "\"/>\n";
       os << "    <child link=\"" << escape(fr.name) << "\"/>\n";

@@ -10,11 +10,13 @@
 ///   Model<double> model = b.build();
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <sstream>
 
 #include "unidyn/model/configuration.hpp"
+#include "unidyn/model/inertia_check.hpp"
 #include "unidyn/model/validate.hpp"
 
 namespace unidyn {
@@ -134,6 +136,21 @@ class ModelBuilder {
     return *this;
   }
 
+  /// Also accept inertias that are not physically consistent (inertia_check.hpp), as a file wrote them; they must
+  /// still be finite and symmetric, with m ≥ 0. Implies allowDegenerateInertias.
+  ModelBuilder& allowInconsistentInertias(bool allow = true) {
+    allow_inconsistent_ = allow;
+    if (allow) allow_degenerate_ = true;
+    return *this;
+  }
+
+  /// With degenerate inertias, skip build()'s check that every joint moves inertia (a loader that reports it
+  /// itself, jointsMovingNoInertia).
+  ModelBuilder& checkJointInertia(bool check) {
+    check_joint_inertia_ = check;
+    return *this;
+  }
+
   ModelBuilder& setGravity(const Vector3<S>& g) {
     for (int k = 0; k < 3; ++k)
       if (!detail::isFinite(g[k])) fail("gravity[" + std::to_string(k) + "] is not finite");
@@ -177,7 +194,9 @@ class ModelBuilder {
   }
   static void checkSpd(const Matrix6<S>& K, const std::string& what) { validate::positiveSemiDefinite(K, what); }
   static void checkTransform(const Transform<S>& X, const std::string& what) { validate::transform(X, what); }
-  void checkInertia(const RigidInertia<S>& M, const std::string& what) const { validate::inertia(M, what, allow_degenerate_); }
+  void checkInertia(const RigidInertia<S>& M, const std::string& what) const {
+    validate::inertia(M, what, allow_degenerate_, !allow_inconsistent_);
+  }
   static void checkJoint(const Joint<S>& j, const std::string& what) {
     using std::abs;
     if (j.type == JointType::General) {
@@ -206,7 +225,7 @@ class ModelBuilder {
     }
   }
 
-  bool allow_degenerate_ = false;
+  bool allow_degenerate_ = false, allow_inconsistent_ = false, check_joint_inertia_ = true;
   bool has_base_ = false;
   BodySpec base_;
   BaseMode base_mode_ = BaseMode::Fixed;
@@ -242,18 +261,25 @@ Model<S> ModelBuilder<S>::build() const {
     if (it == body_of.end()) fail("body '" + spec(s).name + "': unknown parent '" + spec(s).parent + "'");
     parent_spec[s] = it->second;
   }
+  // each body's path towards the base, once per body overall (O(n) at any depth): 1 on the current path, 2 known
+  // to reach the base
+  std::vector<char> state(nb + 1, 0);
+  state[0] = 2;
   for (size_t s = 1; s <= nb; ++s) {
-    size_t k = s;
     std::vector<size_t> path;
-    while (k != 0) {
+    size_t k = s;
+    while (state[k] == 0) {
+      state[k] = 1;
       path.push_back(k);
       k = parent_spec[k];
-      if (k == s || path.size() > nb) {
-        std::string cyc;
-        for (size_t p : path) cyc += "'" + spec(p).name + "' -> ";
-        fail("cycle in the kinematic tree: " + cyc + "'" + spec(s).name + "'");
-      }
     }
+    if (state[k] == 1) {  // k is on this path: the cycle is path[k ...]
+      std::string cyc;
+      const auto first = std::find(path.begin(), path.end(), k);
+      for (auto p = first; p != path.end(); ++p) cyc += "'" + spec(*p).name + "' -> ";
+      fail("cycle in the kinematic tree: " + cyc + "'" + spec(k).name + "'");
+    }
+    for (size_t p : path) state[p] = 2;
   }
 
   // depth-first order from the base (children in declaration order): parent(i) < i, subtrees contiguous
@@ -385,19 +411,20 @@ Model<S> ModelBuilder<S>::build() const {
 
   // frames: one per body, then the declared ones
   for (Index i = 0; i < N; ++i) m.frames_.push_back(Frame<S>{m.body_names_[i], i, Transform<S>()});
+  std::map<std::string, Index> frame_of;  // declared frames by name (bodies are in body_of)
   for (const FrameSpec& f : frames_) {
     if (body_of.count(f.name)) fail("frame '" + f.name + "': name already used by a body");
-    for (const Frame<S>& g : m.frames_)
-      if (g.name == f.name) fail("duplicate frame name '" + f.name + "'");
+    if (!frame_of.emplace(f.name, static_cast<Index>(m.frames_.size())).second)
+      fail("duplicate frame name '" + f.name + "'");
     auto it = body_of.find(f.body);
     if (it == body_of.end()) fail("frame '" + f.name + "': unknown body '" + f.body + "'");
     m.frames_.push_back(Frame<S>{f.name, index_of[it->second], f.placement});
     if (f.end_effector) m.end_effectors_.push_back(static_cast<Index>(m.frames_.size() - 1));
   }
   for (const std::string& name : end_effector_names_) {
-    Index id = -1;
-    for (Index f = 0; f < static_cast<Index>(m.frames_.size()); ++f)
-      if (m.frames_[f].name == name) id = f;
+    const auto fb = body_of.find(name);
+    const auto fd = frame_of.find(name);
+    const Index id = fb != body_of.end() ? index_of[fb->second] : fd != frame_of.end() ? fd->second : -1;
     if (id < 0) fail("end-effector names an unknown frame '" + name + "'");
     for (Index e : m.end_effectors_)
       if (e == id) fail("frame '" + name + "' is declared an end-effector twice");
@@ -406,24 +433,11 @@ Model<S> ModelBuilder<S>::build() const {
   m.gravity_ = gravity_;
 
   // with degenerate inertias, every joint must still move some inertia: Φᵢ^T Iᶜᵢ Φᵢ ≻ 0 (composite inertia of the
-  // subtree of i, at the neutral configuration)
-  if (allow_degenerate_) {
-    std::vector<RigidInertia<S>> Ic(m.inertias_);
-    for (Index i = N; i-- > 1;) {
-      const Joint<S>& j = m.joints_[i];
-      const Transform<S> X_up = linkTransform(j, m.q_rest_.segment(m.q_index_[i], j.nq), m.joint_placements_[i]);
-      Ic[m.parent_[i]] += Ic[i].transformedBack(X_up);
-    }
-    for (Index i = 0; i < N; ++i) {
-      const Joint<S>& j = m.joints_[i];
-      if (j.nv == 0) continue;
-      const MatrixX<S> Mjj = j.Phi.leftCols(j.nv).transpose() * Ic[i].toMatrix() * j.Phi.leftCols(j.nv);
-      Eigen::SelfAdjointEigenSolver<MatrixX<S>> es(Mjj);
-      if (!(es.eigenvalues().minCoeff() > S(1e-12) * (S(1) + Mjj.norm())))
-        fail("joint '" + m.joint_names_[i] + "' (body '" + m.body_names_[i] +
-             "'): the bodies it moves have no inertia along its motion, which makes the dynamics singular");
-    }
-  }
+  // subtree of i, at the rest configuration)
+  if (allow_degenerate_ && check_joint_inertia_)
+    for (Index i : jointsMovingNoInertia(m, m.q_rest_))
+      fail("joint '" + m.joint_names_[i] + "' (body '" + m.body_names_[i] +
+           "'): the bodies it moves have no inertia along its motion, which makes the dynamics singular");
   return m;
 }
 

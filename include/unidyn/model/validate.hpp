@@ -57,28 +57,50 @@ void transform(const Transform<S>& X, const std::string& what) {
          ", det = " + num(X.E.determinant()) + ")");
 }
 
-/// A physical rigid-body inertia: finite, m > 0, symmetric, rotational inertia about the COM positive definite
-/// and obeying the triangle inequality. With `degenerate`, the limits of physical bodies also pass: exactly zero
-/// inertia (a massless body), and a positive semi-definite rotational inertia (a point mass, a thin rod).
+/// Violations of physical consistency below this fraction of tr I are rounding (model/inertia_check.hpp).
+constexpr double kInertiaTolerance = 1e-9;
+
+/// What makes M (finite, m ≥ 0) physically inconsistent, "" if nothing: m > 0 and the rotational inertia about the
+/// centre of mass positive definite, obeying the triangle inequality. With `degenerate`, the limits of physical
+/// bodies also pass: exactly zero inertia (a massless body) and a positive semi-definite rotational inertia (a point
+/// mass, a thin rod). Relative to the scale tr I (about the body origin, = tr Ī + 2 m |c|², what the parallel-axis
+/// shifts round at): rounding never counts.
 template <typename S>
-void inertia(const RigidInertia<S>& M, const std::string& what, bool degenerate = false) {
-  using std::isfinite;
-  if (degenerate && M.mass == S(0) && M.h.isZero(S(0)) && M.I.isZero(S(0))) return;
-  if (!isfinite(M.mass)) fail(what + ": mass is not finite");
-  if (!(M.mass > S(0))) fail(what + ": mass must be positive, got " + num(M.mass));
-  finite(M.h, what + ": first moment of mass");
-  finite(M.I, what + ": rotational inertia");
-  const S scale = S(1) + M.I.norm();
-  if (!(M.I - M.I.transpose()).isZero(S(1e-9) * scale)) fail(what + ": rotational inertia is not symmetric");
+std::string inertiaViolation(const RigidInertia<S>& M, bool degenerate = true) {
+  using std::abs;
+  if (M.mass == S(0)) {
+    if (!degenerate) return "mass must be positive, got 0";
+    if (M.h.isZero(S(0)) && M.I.isZero(S(0))) return "";
+    return "mass 0 with rotational inertia " + vec(Vector3<S>(M.I.diagonal())) +
+           " on the diagonal (a massless link has no inertia)";
+  }
+  const S scale = abs(M.I.trace());
   const Matrix3<S> Ic = M.inertiaAboutCom();
   Eigen::SelfAdjointEigenSolver<Matrix3<S>> es(Matrix3<S>(S(0.5) * (Ic + Ic.transpose())));
   const Vector3<S> l = es.eigenvalues();  // ascending
-  if (degenerate ? !(l[0] >= -S(1e-12) * scale) : !(l[0] > S(1e-12) * scale))
-    fail(what + ": rotational inertia about the centre of mass is not positive " + (degenerate ? "semi-" : "") +
-         "definite (principal moments " + vec(l) + ")");
-  if (l[0] + l[1] < l[2] * (S(1) - S(1e-9)))
-    fail(what + ": principal moments " + vec(l) + " violate the triangle inequality (" + num(l[0]) + " + " + num(l[1]) +
-         " < " + num(l[2]) + ")");
+  if (degenerate ? l[0] < -S(kInertiaTolerance) * scale : !(l[0] > S(1e-12) * scale))
+    return std::string("rotational inertia about the centre of mass is not positive ") + (degenerate ? "semi-" : "") +
+           "definite (principal moments " + vec(l) + ")";
+  if (l[0] + l[1] < l[2] - S(kInertiaTolerance) * scale)
+    return "principal moments " + vec(l) + " violate the triangle inequality (" + num(l[0]) + " + " + num(l[1]) +
+           " < " + num(l[2]) + ")";
+  return "";
+}
+
+/// A rigid-body inertia: finite, m > 0 (m ≥ 0 with `degenerate`), symmetric, and unless `consistent` is false,
+/// physically consistent (inertiaViolation).
+template <typename S>
+void inertia(const RigidInertia<S>& M, const std::string& what, bool degenerate = false, bool consistent = true) {
+  using std::isfinite;
+  if (degenerate && M.mass == S(0) && M.h.isZero(S(0)) && M.I.isZero(S(0))) return;
+  if (!isfinite(M.mass)) fail(what + ": mass is not finite");
+  if (M.mass < S(0) || (!degenerate && !(M.mass > S(0)))) fail(what + ": mass must be positive, got " + num(M.mass));
+  finite(M.h, what + ": first moment of mass");
+  finite(M.I, what + ": rotational inertia");
+  if (!(M.I - M.I.transpose()).isZero(S(1e-9) * (S(1) + M.I.norm()))) fail(what + ": rotational inertia is not symmetric");
+  if (!consistent) return;
+  const std::string v = inertiaViolation(M, degenerate);
+  if (!v.empty()) fail(what + ": " + v);
 }
 
 }  // namespace unidyn::validate
