@@ -2,11 +2,13 @@
 // crashed, hung or leaked; each must now give a clean UrdfError (or load).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 
 #include "unidyn/io/urdf.hpp"
+#include "unidyn/io/urdf_writer.hpp"
 
 using namespace unidyn;
 using Catch::Matchers::Contains;
@@ -135,4 +137,37 @@ TEST_CASE("random configurations stay finite for limits near the largest double"
     CHECK(q[0] >= -1e308);
     CHECK(q[0] <= 1e308);
   }
+}
+
+TEST_CASE("a URDF chain of 20 000 links loads and writes back (no recursion over the tree)", "[urdf][regression]") {
+  // `unidyn info` ended with signal 11 on it: the loader walked the tree by recursion (and urdfdom's links, which
+  // own their children, were destroyed by recursion too). Every third joint fixed: merged links on the way.
+  const int n = 20000;
+  std::string body = link("l0");
+  int moving = 0;
+  for (int k = 1; k <= n; ++k) {
+    const bool fixed = k % 3 == 0;
+    moving += !fixed;
+    body += link("l" + std::to_string(k));
+    body += "<joint name=\"j" + std::to_string(k) + "\" type=\"" + (fixed ? "fixed" : "revolute") + "\"><parent link=\"l" +
+            std::to_string(k - 1) + "\"/><child link=\"l" + std::to_string(k) +
+            "\"/><origin xyz=\"0 0 0.01\" rpy=\"0.1 0 0\"/><axis xyz=\"0 1 0\"/>"
+            "<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
+  }
+  unidyn::urdf::LoadReport rep;
+  unidyn::urdf::LoadOptions opt;
+  opt.warning = [](const std::string&) {};
+  const Model<double> m = unidyn::urdf::loadModelFromString(robot(body), opt, &rep, "deep.urdf");
+  REQUIRE(m.bodies() == moving + 1);
+  CHECK(m.frames() == n + 1);
+  CHECK(rep.merged_links.size() == static_cast<size_t>(n - moving));
+  CHECK(m.bodyName(m.bodies() - 1) == (n % 3 == 0 ? "l" + std::to_string(n - 1) : "l" + std::to_string(n)));
+  CHECK(m.totalMass() == Approx(n + 1));
+  // written back and loaded again: the same model
+  const Model<double> back = unidyn::urdf::loadModelFromString(unidyn::urdf::toUrdf(m, "deep"), opt, nullptr, "back.urdf");
+  REQUIRE(back.bodies() == m.bodies());
+  CHECK(back.frames() == m.frames());
+  double err = 0;
+  for (Index i = 0; i < m.bodies(); ++i) err = std::max(err, (back.inertia(i).toMatrix() - m.inertia(i).toMatrix()).norm());
+  CHECK(err < 1e-9);
 }
