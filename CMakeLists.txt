@@ -79,9 +79,15 @@ if(UNIDYN_IS_TOP_LEVEL)
   include(cmake/UnidynPinocchio.cmake)
 endif()
 
-# the benchmark suite (Google Benchmark), used by bench/ and by `unidyn bench`
-option(UNIDYN_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${UNIDYN_IS_TOP_LEVEL})
-option(UNIDYN_BENCH_NATIVE "Compile the benchmarks and the unidyn tool with -O3 -march=native" ON)
+# the benchmark suite (Google Benchmark): unidyn_benchmarks (bench/) and the runner of `unidyn bench` (src/); not
+# in a sanitizer build by default (it times code, it does not test it)
+set(_unidyn_bench_default ${UNIDYN_IS_TOP_LEVEL})
+if(UNIDYN_SANITIZE)
+  set(_unidyn_bench_default OFF)
+endif()
+option(UNIDYN_BUILD_BENCHMARKS "Build the benchmarks and the runner of `unidyn bench` (needs Google Benchmark)"
+       ${_unidyn_bench_default})
+option(UNIDYN_BENCH_NATIVE "Compile the benchmarks (unidyn_benchmarks, unidyn-bench) with -O3 -march=native" ON)
 if(UNIDYN_BUILD_BENCHMARKS AND TARGET unidyn::urdf)
   add_subdirectory(bench)
 endif()

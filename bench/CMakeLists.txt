@@ -1,10 +1,11 @@
 # Benchmarks: Google Benchmark (Debian: libbenchmark-dev), unidyn side by side with Pinocchio when the top level
 # found it (UNIDYN_PINOCCHIO_PREFIX). The suite is a static library used by `unidyn_benchmarks` (here) and by
-# `unidyn bench` (src/).
+# `unidyn-bench`, the runner that `unidyn bench` starts (src/).
 #
 # Flags: -O3 -march=native (UNIDYN_BENCH_NATIVE) for the suite, both libraries' algorithms alike (Pinocchio is used
 # header-only, so its algorithms compile with the same flags), and for every executable that links the suite: one
-# program must not mix translation units built for different vector widths (Eigen's alignment would differ).
+# program must not mix translation units built for different vector widths (Eigen's alignment would differ). Only
+# benchmark executables link it; the `unidyn` tool and the library targets never get -march=native.
 find_package(benchmark QUIET)
 find_package(nlohmann_json 3 QUIET)
 if(NOT TARGET benchmark::benchmark OR NOT TARGET nlohmann_json::nlohmann_json)
@@ -37,7 +38,8 @@ endif()
 # which models.cpp (Debian's urdfdom) must not see
 if(UNIDYN_PINOCCHIO_FOUND)
   add_library(unidyn_bench_pinocchio OBJECT pinocchio.cpp)
-  target_include_directories(unidyn_bench_pinocchio PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+  # support/pinocchio/mirror.hpp: the Pinocchio model of ours, shared with the cross-checks (tests/pinocchio)
+  target_include_directories(unidyn_bench_pinocchio PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(unidyn_bench_pinocchio PRIVATE unidyn::unidyn benchmark::benchmark
                                                pinocchio::pinocchio_headers unidyn_dev_flags)
   # GCC 12 with AVX-512 reports Eigen's masked 6-vector loads inside Pinocchio's joint code as out of bounds

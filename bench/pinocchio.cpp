@@ -1,5 +1,5 @@
 // Pinocchio's side of the suite: ABA, RNEA, CRBA and the Schur-complement counterparts (suite.hpp) on the
-// identical model, built by the mirror (tests/pinocchio/mirror.hpp), header-only so they compile with the same
+// identical model, built by the mirror (support/pinocchio/mirror.hpp), header-only so they compile with the same
 // flags as ours.
 
 #include <Eigen/Cholesky>
@@ -12,8 +12,8 @@
 
 #include <cmath>
 
-#include "pinocchio/mirror.hpp"
 #include "suite.hpp"
+#include "support/pinocchio/mirror.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 
 namespace unidyn::bench {
@@ -24,7 +24,7 @@ std::string pinocchioVersion() { return PINOCCHIO_VERSION; }
 namespace {
 
 struct PinocchioCase {
-  test::Mirror mirror;
+  pin::Mirror mirror;
   std::vector<Eigen::VectorXd> q, v, qdd, tau;
 };
 
@@ -118,12 +118,12 @@ std::string checkSchur(const BenchModel& bm, const States& states, const Pinocch
 
 void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, const Options& options) {
   auto c = std::make_shared<PinocchioCase>();
-  c->mirror = test::mirror(*bm.model);
+  c->mirror = pin::mirror(*bm.model);
   for (size_t k = 0; k < states.q.size(); ++k) {
-    c->q.push_back(test::toPinQ(*bm.model, c->mirror, states.q[k]));
-    c->v.push_back(test::toPinV(c->mirror, states.v[k]));
-    c->qdd.push_back(test::toPinV(c->mirror, states.qdd[k]));
-    c->tau.push_back(test::toPinV(c->mirror, states.tau[k]));
+    c->q.push_back(pin::toPinQ(*bm.model, c->mirror, states.q[k]));
+    c->v.push_back(pin::toPinV(c->mirror, states.v[k]));
+    c->qdd.push_back(pin::toPinV(c->mirror, states.qdd[k]));
+    c->tau.push_back(pin::toPinV(c->mirror, states.tau[k]));
   }
   const Index nv = bm.model->nv();
   const std::string prefix = std::string(toString(a)) + "/" + bm.name + "/";

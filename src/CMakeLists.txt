@@ -1,13 +1,28 @@
-# The `unidyn` command-line tool (subcommands: info, eval, bench; later sim).
+# The `unidyn` command-line tool (subcommands: info, eval, bench; later sim), and the benchmark runner that
+# `unidyn bench` runs.
+#
+# Flags: `unidyn` gets the build type's flags only (no -march=native): it runs on any CPU of its architecture.
+# The runner `unidyn-bench` links the benchmark suite (bench/) and so gets its -O3 -march=native
+# (UNIDYN_BENCH_NATIVE): a benchmark measures the CPU it runs on. It is installed in libexec/unidyn/, where
+# `unidyn bench` finds it (or beside `unidyn`, as in the build tree).
 find_package(nlohmann_json 3 REQUIRED)
-# main.cpp dispatches; each subcommand is one file exporting a cli::Subcommand (cli.hpp)
-add_executable(unidyn_cli main.cpp info.cpp eval.cpp bench.cpp)
+# main.cpp dispatches; each subcommand is one file exporting a cli::Subcommand (cli.hpp); state.cpp (the strict
+# state-file reader) and json_out.cpp (the JSON writer) serve eval and, later, sim
+add_executable(unidyn_cli main.cpp info.cpp eval.cpp state.cpp json_out.cpp bench.cpp)
 set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
 target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
-install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# `unidyn bench` runs the benchmark suite (bench/): linking it also gives every file of the tool the suite's
-# -O3 -march=native, so that one program never mixes Eigen alignments
+install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)
+
 if(TARGET unidyn_bench_suite)
-  target_link_libraries(unidyn_cli PRIVATE unidyn_bench_suite)
-  target_compile_definitions(unidyn_cli PRIVATE UNIDYN_HAVE_BENCH)
+  add_executable(unidyn_bench_runner bench_runner.cpp)
+  set_target_properties(unidyn_bench_runner PROPERTIES OUTPUT_NAME unidyn-bench)
+  target_link_libraries(unidyn_bench_runner PRIVATE unidyn_bench_suite unidyn::urdf unidyn_dev_flags)
+  target_compile_definitions(unidyn_bench_runner PRIVATE UNIDYN_VERSION="${PROJECT_VERSION}")
+  set(UNIDYN_BENCH_RUNNER_DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/unidyn)
+  install(TARGETS unidyn_bench_runner RUNTIME DESTINATION ${UNIDYN_BENCH_RUNNER_DESTINATION} COMPONENT tool)
+  # `unidyn bench` looks beside itself, then here (relative to its own directory, so the install is relocatable)
+  file(RELATIVE_PATH _unidyn_runner_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
+       "${CMAKE_INSTALL_FULL_LIBEXECDIR}/unidyn")
+  target_compile_definitions(unidyn_cli PRIVATE UNIDYN_BENCH_RUNNER="$<TARGET_FILE_NAME:unidyn_bench_runner>"
+                                                UNIDYN_BENCH_RUNNER_FROM_BIN="${_unidyn_runner_from_bin}")
 endif()

@@ -1,62 +1,22 @@
-// `unidyn bench`: the benchmark runner. Times unidyn's ABA, RNEA and CRBA, or the Schur-complement set (and
-// Pinocchio's on the identical model,
-// when built with it) with Google Benchmark, and prints medians, ns per DoF, ratios, allocations per call and the
-// workspace size. The suite itself is bench/suite.hpp, shared with the `unidyn_benchmarks` executable.
+// `unidyn-bench`: the benchmark runner behind `unidyn bench`. Times unidyn's ABA, RNEA and CRBA, or the
+// Schur-complement set (and Pinocchio's on the identical model, when built with it) with Google Benchmark, and
+// prints medians, ns per DoF, ratios, allocations per call and the workspace size. The suite itself is
+// bench/suite.hpp, shared with the `unidyn_benchmarks` executable.
+//
+// A program of its own, compiled with the suite's flags (-O3 -march=native: a benchmark measures the CPU it runs
+// on), so that the `unidyn` tool is not: `unidyn bench ARGS` runs `unidyn-bench ARGS` (src/bench.cpp) and returns
+// its exit status. Its command line, messages and exit statuses are those of `unidyn bench`.
 
 #include <iostream>
 #include <sstream>
 
+#include "bench_usage.hpp"
 #include "cli.hpp"
-
-#if defined(UNIDYN_HAVE_BENCH)
 #include "suite.hpp"
-#endif
 
 namespace unidyn::cli {
 
 namespace {
-
-const char kUsage[] =
-    "usage: unidyn bench [MODEL ...] [--base MODE] [--algorithms LIST | --schur] [--no-pinocchio]\n"
-    "                    [--min-time SECONDS] [--repetitions N] [--states N] [--json]\n"
-    "\n"
-    "Times forward dynamics (ABA), inverse dynamics (RNEA) and the generalized inertia (CRBA) with Google\n"
-    "Benchmark, and Pinocchio's on the identical model in the same run when this build has Pinocchio.\n"
-    "With --schur: the Schur-complement solve of the reduced model instead (below), by default on the space\n"
-    "robots with 1 to 8 arms (7 to 56 active DoFs).\n"
-    "\n"
-    "MODEL is a URDF file or a built-in model: space_robot_1arm, space_robot_2arms, ... space_robot_8arms\n"
-    "(or space1 ... space8), and example-robot-data's panda, baxter, talos (reduced), ur5 (found through\n"
-    "UNIDYN_ROBOTS_DIR or the Pinocchio prefix the build was configured with). Without MODEL: the standard set\n"
-    "(Panda fixed; the space robots with 1, 2, 4, 8 arms, Baxter and Talos free-floating).\n"
-    "\n"
-    "options:\n"
-    "  --base MODE          fixed, free-floating, free-flying, flexible or mobile, for every model (default:\n"
-    "                       free-floating for the space robots and, in the standard set, Baxter and Talos;\n"
-    "                       fixed otherwise)\n"
-    "  --algorithms LIST    comma-separated, from aba, rnea, crba and the Schur-complement ones (default:\n"
-    "                       aba,rnea,crba):\n"
-    "                         schur           form the reduced inertia M = Ma - Map^T Mp^-1 Map by the recursive\n"
-    "                                         path [Pinocchio: its CRBA plus the same 6 x 6 Schur complement]\n"
-    "                         schur_explicit  form M by the paper's dense operator products (the reference)\n"
-    "                         fd_reduced      forward dynamics by the reduced M and Cholesky [Pinocchio: CRBA,\n"
-    "                                         nonlinear effects, the same reduction]\n"
-    "                         fd_crba         forward dynamics by the full (6 + d) inertia and Cholesky\n"
-    "                                         [Pinocchio: CRBA, nonlinear effects, its sparse Cholesky]\n"
-    "                         gjac            the generalized Jacobians J = Jq - Jb JD of every end-effector\n"
-    "                                         [Pinocchio: computeJointJacobians]\n"
-    "  --schur              the Schur-complement set: schur, schur_explicit, fd_reduced, fd_crba, aba, gjac\n"
-    "  --no-pinocchio       time unidyn only\n"
-    "  --min-time SECONDS   minimum time per repetition (default 0.1)\n"
-    "  --repetitions N      repetitions; the table reports their median (default 3)\n"
-    "  --states N           random states cycled through (default 100)\n"
-    "  --json               print one JSON object instead of the table\n"
-    "\n"
-    "Columns: median CPU time per call (ns), per degree of freedom, Pinocchio's (the faster of its LOCAL and WORLD\n"
-    "conventions for ABA and CRBA), the ratio unidyn / Pinocchio, heap allocations per call, and the bytes held by\n"
-    "unidyn's Data. The machine's load shows in the times; the ratios, measured side by side, are steadier.\n";
-
-#if defined(UNIDYN_HAVE_BENCH)
 
 int positiveInt(const std::string& text, const std::string& what) {
   const double x = parseNumber(text, what);
@@ -159,19 +119,21 @@ int runBench(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-#else
-
-int runBench(const std::vector<std::string>&) {
-  throw std::runtime_error("this build of unidyn has no benchmark runner (Google Benchmark was not found at "
-                           "configure time; Debian: libbenchmark-dev)");
-}
-
-#endif
-
 }  // namespace
 
-const Subcommand bench_command{"bench",
-                               "time ABA, RNEA, CRBA and the Schur-complement solve (beside Pinocchio when built with it)",
-                               kUsage, &runBench};
-
 }  // namespace unidyn::cli
+
+int main(int argc, char** argv) {
+  using namespace unidyn::cli;
+  const std::vector<std::string> args(argv + (argc > 0 ? 1 : 0), argv + (argc > 0 ? argc : 0));
+  const std::string flags = "compiled with: " + unidyn::bench::buildFlags() + "\n";
+  const auto options_end = std::find(args.begin(), args.end(), "--");
+  if (std::find(args.begin(), options_end, "--version") != options_end) {
+    std::cout << "unidyn-bench " << UNIDYN_VERSION << " (the benchmark runner of `unidyn bench`), " << flags;
+    return kExitOk;
+  }
+  // the help names the flags too (wantsHelp answers it before runBench)
+  static const std::string usage = std::string(kBenchUsage) + "\nThis runner was " + flags;
+  const Subcommand bench{"bench", "", usage.c_str(), &runBench};
+  return runSubcommand(bench, args);
+}

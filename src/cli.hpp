@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <exception>
+#include <iostream>
 #include <map>
 #include <optional>
 #include <set>
@@ -134,6 +136,36 @@ inline bool wantsHelp(const std::vector<std::string>& args) {
     if (a == "-h" || a == "--help") return true;
   }
   return false;
+}
+
+/// The message of a library exception without the library's own "unidyn: " prefix (we add our own).
+inline std::string errorMessage(const std::exception& e) {
+  std::string msg = e.what();
+  const std::string prefix = "unidyn: ";
+  if (msg.compare(0, prefix.size(), prefix) == 0) msg.erase(0, prefix.size());
+  return msg;
+}
+
+/// Runs a subcommand as `unidyn <name>` does (main.cpp, and the benchmark runner's own main): `--help` prints its
+/// usage; a UsageError prints the message and the usage to stderr (status 2), any other exception
+/// "unidyn <name>: error: <message>" (status 1).
+inline int runSubcommand(const Subcommand& cmd, const std::vector<std::string>& args) {
+  const std::string who = std::string("unidyn ") + cmd.name;
+  if (wantsHelp(args)) {
+    std::cout << cmd.usage;
+    return kExitOk;
+  }
+  try {
+    return cmd.run(args);
+  } catch (const UsageError& e) {
+    std::cerr << who << ": " << e.what() << "\n\n" << cmd.usage;
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << who << ": error: " << errorMessage(e) << "\n";
+  } catch (...) {
+    std::cerr << who << ": error: unknown exception\n";
+  }
+  return kExitFailure;
 }
 
 /// The base modes by their command-line names (the names of unidyn::toString(BaseMode)).

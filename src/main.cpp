@@ -2,7 +2,6 @@
 //
 // Exit status: 0 success, 1 the command failed (e.g. the model did not load), 2 wrong command line.
 
-#include <exception>
 #include <iomanip>
 #include <iostream>
 #include <string>
@@ -36,33 +35,6 @@ void printUsage(std::ostream& os) {
         "exit status: 0 success, 1 the command failed, 2 wrong command line\n";
 }
 
-// The message of a library exception without the library's own "unidyn: " prefix (we add our own).
-std::string message(const std::exception& e) {
-  std::string msg = e.what();
-  const std::string prefix = "unidyn: ";
-  if (msg.compare(0, prefix.size(), prefix) == 0) msg.erase(0, prefix.size());
-  return msg;
-}
-
-int runSubcommand(const Subcommand& cmd, const std::vector<std::string>& args) {
-  const std::string who = std::string("unidyn ") + cmd.name;
-  if (unidyn::cli::wantsHelp(args)) {
-    std::cout << cmd.usage;
-    return unidyn::cli::kExitOk;
-  }
-  try {
-    return cmd.run(args);
-  } catch (const unidyn::cli::UsageError& e) {
-    std::cerr << who << ": " << e.what() << "\n\n" << cmd.usage;
-    return unidyn::cli::kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << who << ": error: " << message(e) << "\n";
-  } catch (...) {
-    std::cerr << who << ": error: unknown exception\n";
-  }
-  return unidyn::cli::kExitFailure;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,7 +63,7 @@ int main(int argc, char** argv) {
     return unidyn::cli::kExitUsage;
   }
   if (const Subcommand* cmd = findSubcommand(name))
-    return runSubcommand(*cmd, std::vector<std::string>(args.begin() + 1, args.end()));
+    return unidyn::cli::runSubcommand(*cmd, std::vector<std::string>(args.begin() + 1, args.end()));
   std::cerr << "unidyn: unknown command '" << name << "'\n\n";
   printUsage(std::cerr);
   return unidyn::cli::kExitUsage;

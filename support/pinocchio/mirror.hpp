@@ -2,8 +2,9 @@
 // The Pinocchio mirror of a unidyn model: the same multibody tree built programmatically in Pinocchio (no URDF
 // parser, so it works with the header-only pinocchio::pinocchio_headers), and the conversions of states, spatial
 // vectors, generalized forces, mass matrices and external wrenches between the two libraries' conventions.
-// Used by the Pinocchio cross-checks (tests/pinocchio) and meant for the comparison benchmark: it depends on
-// unidyn and Pinocchio only (no test framework); a model it cannot mirror throws MirrorError.
+// Here, outside tests/ and bench/, because both use it: the Pinocchio cross-checks (tests/pinocchio) and the
+// comparison benchmark (bench/pinocchio.cpp). It depends on unidyn and Pinocchio only (no test framework); a model
+// it cannot mirror throws MirrorError. Include it as "support/pinocchio/mirror.hpp" (the project root on the path).
 //
 // Include the Pinocchio algorithm headers you need before or after this one; this header brings in
 // pinocchio/multibody.hpp only.
@@ -45,7 +46,7 @@
 
 #include "unidyn/model/data.hpp"
 
-namespace unidyn::test {
+namespace unidyn::pin {
 
 class MirrorError : public std::runtime_error {
  public:
@@ -76,7 +77,7 @@ inline Vector6<double> toU(const pinocchio::Force& f) {
 }
 inline pinocchio::Force toPinForce(const Force<double>& f) { return pinocchio::Force(f.linear(), f.angular()); }
 
-namespace detail {
+namespace internal {
 
 [[noreturn]] inline void mirrorFail(const std::string& msg) { throw MirrorError("unidyn mirror: " + msg); }
 
@@ -129,12 +130,12 @@ inline pinocchio::JointModel toPinocchio(const Joint<double>& j, const std::stri
   mirrorFail(what + ": no Pinocchio joint for type " + toString(j.type));
 }
 
-}  // namespace detail
+}  // namespace internal
 
 /// The Pinocchio model of `um`: joints, inertias, frames (unidyn's, in unidyn's order: the body frames as BODY,
 /// the declared ones as OP_FRAME) and gravity.
 inline Mirror mirror(const Model<double>& um) {
-  using detail::mirrorFail;
+  using internal::mirrorFail;
   Mirror m;
   const Index N = um.bodies();
   m.joint_of_body.resize(static_cast<size_t>(N));
@@ -152,7 +153,7 @@ inline Mirror mirror(const Model<double>& um) {
       m.body_in_joint[static_cast<size_t>(i)] = pred;
     } else {
       const std::string what = "joint '" + um.jointName(i) + "'";
-      const pinocchio::JointIndex id = m.model.addJoint(pj, detail::toPinocchio(j, what), pred, um.jointName(i));
+      const pinocchio::JointIndex id = m.model.addJoint(pj, internal::toPinocchio(j, what), pred, um.jointName(i));
       m.joint_of_body[static_cast<size_t>(i)] = id;
       m.body_in_joint[static_cast<size_t>(i)] = pinocchio::SE3::Identity();
       if (m.model.joints[id].nv() != j.nv)
@@ -204,7 +205,7 @@ inline VectorX<double> toPinQ(const Model<double>& um, const Mirror& m, const Ve
     if (j.type == JointType::Planar) {
       qp.segment<4>(at) << q[iq], q[iq + 1], std::cos(q[iq + 2]), std::sin(q[iq + 2]);
     } else {
-      if (pj.nq() != j.nq) detail::mirrorFail("joint '" + um.jointName(i) + "': nq differs");
+      if (pj.nq() != j.nq) internal::mirrorFail("joint '" + um.jointName(i) + "': nq differs");
       qp.segment(at, j.nq) = q.segment(iq, j.nq);  // quaternions x y z w in both
     }
   }
@@ -253,7 +254,7 @@ inline MatrixX<double> toUJacobian(const Mirror& m, const pinocchio::Data::Matri
 inline std::vector<pinocchio::Force> toPinFext(const Model<double>& um, const Mirror& m,
                                               const std::vector<Force<double>>& fext) {
   if (static_cast<Index>(fext.size()) != um.bodies())
-    detail::mirrorFail("toPinFext: " + std::to_string(fext.size()) + " wrenches for " + std::to_string(um.bodies()) +
+    internal::mirrorFail("toPinFext: " + std::to_string(fext.size()) + " wrenches for " + std::to_string(um.bodies()) +
                        " bodies");
   std::vector<pinocchio::Force> fp(static_cast<size_t>(m.model.njoints), pinocchio::Force::Zero());
   for (Index i = 0; i < um.bodies(); ++i) {
@@ -267,4 +268,4 @@ inline std::vector<pinocchio::Force> toPinFext(const Model<double>& um, const Mi
 /// centerOfMass and computePotentialEnergy leave out and unidyn counts.
 inline const pinocchio::Inertia& universeInertia(const Mirror& m) { return m.model.inertias[0]; }
 
-}  // namespace unidyn::test
+}  // namespace unidyn::pin

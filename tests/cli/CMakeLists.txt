@@ -9,6 +9,7 @@
 #                          by finite differences of eval's own placements)
 #   bench                  `bench`: its JSON rows and table on built-in models (shape, zero allocations per call,
 #                          ratios when built with Pinocchio), and every command-line error; times are not checked
+#   portable_tool          the installed `unidyn` has no AVX instruction; the benchmark executables have them
 #   eval_robot_<name>      the same on example-robot-data's robots (as cli_robot_<name>), and when Pinocchio's
 #                          URDF reference tool is built (tests/pinocchio), against Pinocchio too
 
@@ -73,14 +74,31 @@ elseif(_unidyn_cli_missing)
   message(STATUS "unidyn: CLI tests on example-robot-data: not found under ${_unidyn_cli_robots}: ${_list}")
 endif()
 
-# `unidyn bench` (built when Google Benchmark was found)
-if(TARGET unidyn_bench_suite)
+# `unidyn bench` (built when Google Benchmark was found): `unidyn` runs its runner, unidyn-bench, beside it
+if(TARGET unidyn_bench_runner)
   add_executable(test_bench test_bench.cpp)
   target_link_libraries(test_bench PRIVATE unidyn_catch_main unidyn_dev_flags nlohmann_json::nlohmann_json)
   target_compile_features(test_bench PRIVATE cxx_std_17)
   target_compile_definitions(test_bench PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>")
-  add_dependencies(test_bench unidyn_cli)
+  add_dependencies(test_bench unidyn_cli unidyn_bench_runner)
   add_test(NAME bench COMMAND test_bench)
+endif()
+
+# The installed tool runs on any CPU of its architecture: `cmake --install --component tool` into a scratch
+# prefix, then objdump -d finds no AVX register (ymm, zmm) in bin/unidyn, and finds them in the benchmark
+# executables (unidyn-bench, unidyn_benchmarks), which keep -march=native. Only where that option is on (an
+# AVX machine is assumed: on one without, the second half fails and says so) and not under the sanitizers.
+find_program(UNIDYN_OBJDUMP objdump)
+if(UNIDYN_BENCH_NATIVE AND NOT UNIDYN_SANITIZE AND UNIDYN_OBJDUMP AND TARGET unidyn_bench_runner
+   AND TARGET unidyn_benchmarks AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_BINDIR}"
+   AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_LIBEXECDIR}")
+  add_test(NAME portable_tool
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/portable_tool
+                   -DTOOL=${CMAKE_INSTALL_BINDIR}/$<TARGET_FILE_NAME:unidyn_cli>
+                   -DRUNNER=${CMAKE_INSTALL_LIBEXECDIR}/unidyn/$<TARGET_FILE_NAME:unidyn_bench_runner>
+                   -DBENCHMARKS=$<TARGET_FILE:unidyn_benchmarks> -DCONFIG=$<CONFIG> -DOBJDUMP=${UNIDYN_OBJDUMP}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/portable_tool.cmake)
+  set_tests_properties(portable_tool PROPERTIES TIMEOUT 300)
 endif()
 
 # The Schur-complement plot: scripts/plot-schur.py on the JSON of a short `unidyn bench --schur` run, with the

@@ -799,7 +799,7 @@ TEST_CASE("eval: keys present follow the state; frames in the order asked; numbe
   for (const auto& item : out.at("frames").at("base").items()) frame_keys.push_back(item.key());
   CHECK(frame_keys == std::vector<std::string>{"position", "rotation", "jacobian", "generalized_jacobian"});
   // the command line's gravity, exactly; the output's numbers read back as the library's doubles, up to the
-  // rounding of the tool's own flags (it links the benchmark suite and is built with -O3 -march=native: FMA)
+  // rounding of another build of the same code (the tool and this test are separate programs, inlined apart)
   CHECK(out.at("gravity") == json::array({0.1, -0.2, -9.81}));
   unidyn::Data<double> d(model);
   const VectorXd nle = unidyn::nonLinearEffects(model, d, asEvalReads(model, s.q), s.v);

@@ -1,7 +1,7 @@
 # Cross-checks against Pinocchio. Skipped, visibly, when Pinocchio (or what a check needs) is not found.
 #
 # pinocchio_kinematics, pinocchio_dynamics: Pinocchio used header-only (its algorithms compile with our flags, no
-#   parser needed: the tests build their Pinocchio models programmatically, with mirror.hpp).
+#   parser needed: the tests build their Pinocchio models programmatically, with support/pinocchio/mirror.hpp).
 # pinocchio_urdf: unidyn's URDF import against Pinocchio's compiled parser on example-robot-data's robots, in two
 #   processes (see below).
 #
@@ -30,7 +30,8 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   # our -Wall -Wextra -Wpedantic (-Werror); our own code does
   target_link_libraries(test_pinocchio_kinematics PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags
                                                           pinocchio::pinocchio_headers)
-  target_include_directories(test_pinocchio_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  # tests/ for support/random_model.hpp; the project root for support/pinocchio/mirror.hpp (shared with bench/)
+  target_include_directories(test_pinocchio_kinematics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR})
   add_test(NAME pinocchio_kinematics COMMAND test_pinocchio_kinematics)
   # pinocchio_headers links Boost::serialization (a shared library of the prefix); the build RPATH finds it,
   # the environment is for runs that strip it
@@ -38,11 +39,11 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   set_tests_properties(pinocchio_kinematics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
 
-  # the dynamics on the same programmatic models (mirror.hpp), header-only too
+  # the dynamics on the same programmatic models (the mirror), header-only too
   add_executable(test_pinocchio_dynamics test_pinocchio_dynamics.cpp)
   target_link_libraries(test_pinocchio_dynamics PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags
                                                         pinocchio::pinocchio_headers)
-  target_include_directories(test_pinocchio_dynamics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_include_directories(test_pinocchio_dynamics PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR})
   add_test(NAME pinocchio_dynamics COMMAND test_pinocchio_dynamics)
   set_tests_properties(pinocchio_dynamics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")

@@ -1,7 +1,7 @@
 #pragma once
 // Test helpers shared by the Pinocchio cross-checks on programmatic models (test_pinocchio_kinematics.cpp,
-// test_pinocchio_dynamics.cpp): the per-quantity error bookkeeping (Catch2), a one-line model description, and a
-// hand-made tree with chains of fixed joints.
+// test_pinocchio_dynamics.cpp): the per-quantity error bookkeeping (Catch2), a one-line model description, a
+// hand-made tree with chains of fixed joints, and the random trees and mobile-base joints both sweep.
 
 #include <catch2/catch.hpp>
 
@@ -11,7 +11,10 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "support/pinocchio/mirror.hpp"
 #include "support/random_model.hpp"
 
 namespace unidyn::test {
@@ -121,6 +124,57 @@ inline Model<double> weldedTree(unsigned seed, BaseMode mode,
   b.addFrame("on_a3", "a3", r.transform(0.2));
   b.setGravity(gravity);
   return b.build();
+}
+
+/// The short names both cross-checks use: `using namespace unidyn::test::cross_check;`.
+namespace cross_check {
+using unidyn::BaseMode;
+using unidyn::Index;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using UModel = unidyn::Model<double>;
+using UData = unidyn::Data<double>;
+using UJoint = unidyn::Joint<double>;
+using unidyn::pin::Mirror;
+using unidyn::pin::toPinQ;
+using unidyn::pin::toPinV;
+using unidyn::test::Errors;
+using unidyn::test::describe;
+}  // namespace cross_check
+
+/// The random trees both cross-checks sweep for one base mode: three trees (9, 12, 16 links on 2, 3, 4 arms),
+/// tree t drawn by RandomTree(seed) with seed = seed0 + 17 t, named "<mode> tree <t>".
+struct RandomTreeCase {
+  std::string name;
+  unsigned seed;
+  int links, arms;
+  Model<double> build(BaseMode mode, bool gravity = false) const {
+    return RandomTree<double>(seed).tree(mode, links, arms, gravity);
+  }
+};
+inline std::vector<RandomTreeCase> randomTreeCases(BaseMode mode, unsigned seed0) {
+  const int links[] = {9, 12, 16};
+  const int arms[] = {2, 3, 4};
+  std::vector<RandomTreeCase> cases;
+  for (int t = 0; t < 3; ++t)
+    cases.push_back({std::string(toString(mode)) + " tree " + std::to_string(t), seed0 + 17u * static_cast<unsigned>(t),
+                     links[t], arms[t]});
+  return cases;
+}
+
+/// The mobile-base joints besides the planar one, by name, for weldedTree: spherical, revolute, helical,
+/// prismatic, cylindrical and 3 translations (general joints), their axes drawn by RandomTree(3).
+inline std::vector<std::pair<const char*, Joint<double>>> otherMobileBaseJoints() {
+  using J = Joint<double>;
+  RandomTree<double> r(3u);
+  std::vector<std::pair<const char*, J>> joints;
+  joints.emplace_back("spherical", J::spherical());
+  joints.emplace_back("revolute", J::revolute(r.unit()));
+  joints.emplace_back("helical", J::helical(r.unit(), -0.1));
+  joints.emplace_back("prismatic", J::prismatic(r.unit()));
+  joints.emplace_back("cylindrical", r.joint(6));
+  joints.emplace_back("3 translations", r.joint(7));
+  return joints;
 }
 
 }  // namespace unidyn::test

@@ -1,5 +1,5 @@
 // Cross-check of unidyn's dynamics against Pinocchio (header-only, built with our flags), on the Pinocchio mirror
-// (mirror.hpp) of programmatic models: random trees from tests/support/random_model.hpp (every joint type,
+// (support/pinocchio/mirror.hpp) of programmatic models: random trees from tests/support/random_model.hpp (every joint type,
 // general/cylindrical and 3-translation joints included; fixed, mobile (planar), free-floating bases), a hand-made
 // tree with chains of fixed joints (compare.hpp; fixed, free-floating and mobile bases on six joint types) and the
 // project's space robots (unidyn::models::spaceRobot, 1, 2, 4 and 8 arms, fixed and free-floating bases). Each
@@ -21,7 +21,7 @@
 // to 1e-9 relative (max |ours − Pinocchio| / max(1, max |Pinocchio|)); errors are ~1e-13.
 // External wrenches: unidyn's per body (body coordinates) become Pinocchio's per joint (LOCAL frame) by
 // toPinFext: the bodies a joint carries (fixed-joint bodies appended to it included) moved by their placement in the
-// joint frame and summed. τ, q̈ and M follow mirror.hpp's velocity mapping (free joints: halves swapped, M's rows
+// joint frame and summed. τ, q̈ and M follow the mirror's velocity mapping (free joints: halves swapped, M's rows
 // and columns both). UNIDYN_VERBOSE=1 prints every quantity's error with its place.
 //
 // The reduced operators (algorithm/reduced.hpp) on the free-floating space robots (1, 2, 4, 8 arms, kReducedSamples
@@ -54,28 +54,17 @@
 #include <vector>
 
 #include "compare.hpp"
-#include "mirror.hpp"
+#include "support/pinocchio/mirror.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/models/space_robot.hpp"
 
 namespace {
 
-using unidyn::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-using UModel = unidyn::Model<double>;
-using UData = unidyn::Data<double>;
-using UJoint = unidyn::Joint<double>;
+using namespace unidyn::test::cross_check;
 using UForce = unidyn::Force<double>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
-using unidyn::BaseMode;
-using unidyn::test::Errors;
-using unidyn::test::Mirror;
-using unidyn::test::describe;
-using unidyn::test::fromPinM;
-using unidyn::test::fromPinV;
-using unidyn::test::toPinQ;
-using unidyn::test::toPinV;
+using unidyn::pin::fromPinM;
+using unidyn::pin::fromPinV;
 
 constexpr double kTol = 1e-9;
 constexpr int kSamples = 100;
@@ -85,7 +74,7 @@ const Eigen::Vector3d kGravity(0.0, 0.0, -9.81);
 Eigen::Matrix<double, 1, 1> scalar(double x) { return Eigen::Matrix<double, 1, 1>(x); }
 
 Errors compare(const UModel& um, const std::string& name, unsigned seed) {
-  const Mirror mir = unidyn::test::mirror(um);
+  const Mirror mir = unidyn::pin::mirror(um);
   const pinocchio::Model& pm = mir.model;
   pinocchio::Data pd(pm);
   UData ud(um);
@@ -93,7 +82,7 @@ Errors compare(const UModel& um, const std::string& name, unsigned seed) {
   Errors err;
   REQUIRE(pm.nv == um.nv());
   REQUIRE(pm.gravity.linear() == um.gravity());
-  const pinocchio::Inertia& I0 = unidyn::test::universeInertia(mir);  // welded to the universe
+  const pinocchio::Inertia& I0 = unidyn::pin::universeInertia(mir);  // welded to the universe
   const double m0 = I0.mass();
   const Eigen::Vector3d c0 = m0 > 0.0 ? Eigen::Vector3d(I0.lever()) : Eigen::Vector3d::Zero();
   std::cout << name << ": " << describe(um) << "; Pinocchio " << pm.njoints - 1 << " joints"
@@ -104,7 +93,7 @@ Errors compare(const UModel& um, const std::string& name, unsigned seed) {
     std::vector<UForce> fext(static_cast<size_t>(um.bodies()));
     for (UForce& f : fext) f = rnd.force();
     const VectorXd qp = toPinQ(um, mir, q), vp = toPinV(mir, v), ap = toPinV(mir, a), taup = toPinV(mir, tau);
-    const auto fextp = unidyn::test::toPinFext(um, mir, fext);
+    const auto fextp = unidyn::pin::toPinFext(um, mir, fext);
     const std::string at = name + ", sample " + std::to_string(s);
 
     // inverse dynamics
@@ -138,7 +127,7 @@ Errors compare(const UModel& um, const std::string& name, unsigned seed) {
       h_origin << hg.angular() + c.cross(p), p;
       err.add("momentum (world, about the origin)", unidyn::spatialMomentum(um, ud).data, h_origin, at);
       unidyn::centerOfMass(um, ud);
-      if (m0 == 0.0) err.add("centroidal momentum", unidyn::centroidalMomentum(ud).data, unidyn::test::toU(hg), at);
+      if (m0 == 0.0) err.add("centroidal momentum", unidyn::centroidalMomentum(ud).data, unidyn::pin::toU(hg), at);
     }
     err.add("kinetic energy", scalar(unidyn::kineticEnergy(um, ud)),
             scalar(pinocchio::computeKineticEnergy(pm, pd, qp, vp)), at);
@@ -168,7 +157,7 @@ struct Family {
 // The reduced operators of the default partition against the Schur complement and J_q − J_b M_bb^{-1} M_ba built
 // from Pinocchio's crba and frame Jacobians (see the header).
 Errors compareReduced(const UModel& um, const std::string& name, unsigned seed) {
-  const Mirror mir = unidyn::test::mirror(um);
+  const Mirror mir = unidyn::pin::mirror(um);
   const pinocchio::Model& pm = mir.model;
   pinocchio::Data pd(pm);
   UData ud(um);
@@ -209,7 +198,7 @@ Errors compareReduced(const UModel& um, const std::string& name, unsigned seed) 
       for (const auto prf : {pinocchio::LOCAL, pinocchio::LOCAL_WORLD_ALIGNED}) {
         Jp.setZero();
         pinocchio::getFrameJacobian(pm, pd, mir.frame_id[static_cast<size_t>(ee[e])], prf, Jp);
-        const MatrixXd Ju = unidyn::test::toUJacobian(mir, Jp);
+        const MatrixXd Ju = unidyn::pin::toUJacobian(mir, Jp);
         const MatrixXd Jb = Ju(Eigen::all, p), Jq = Ju(Eigen::all, a);
         const MatrixXd J = Jq - Jb * JD;
         if (prf == pinocchio::LOCAL) {
@@ -229,17 +218,8 @@ const char* gravityTag(bool g) { return g ? ", gravity" : ", no gravity"; }
 
 void runRandomTrees(BaseMode mode, unsigned seed0) {
   Family fam{std::string("random trees, ") + unidyn::toString(mode) + " base", {}};
-  const int links[] = {9, 12, 16};
-  const int arms[] = {2, 3, 4};
-  for (int t = 0; t < 3; ++t) {
-    for (bool gravity : {false, true}) {
-      const unsigned seed = seed0 + 17u * static_cast<unsigned>(t);
-      unidyn::test::RandomTree<double> rnd(seed);
-      const UModel um = rnd.tree(mode, links[t], arms[t], gravity);
-      const std::string name = std::string(unidyn::toString(mode)) + " tree " + std::to_string(t) + gravityTag(gravity);
-      fam.run(um, name, seed + 1000u);
-    }
-  }
+  for (const unidyn::test::RandomTreeCase& t : unidyn::test::randomTreeCases(mode, seed0))
+    for (bool gravity : {false, true}) fam.run(t.build(mode, gravity), t.name + gravityTag(gravity), t.seed + 1000u);
 }
 
 }  // namespace
@@ -258,16 +238,8 @@ TEST_CASE("dynamics match Pinocchio: random trees, mobile (planar) base", "[pino
 
 TEST_CASE("dynamics match Pinocchio: fixed joints folded into their parents", "[pinocchio][dynamics]") {
   Family fam{"welded trees", {}};
-  unidyn::test::RandomTree<double> r(3u);
-  const std::pair<const char*, UJoint> mobile[] = {
-      {"planar", UJoint::planar()},
-      {"spherical", UJoint::spherical()},
-      {"revolute", UJoint::revolute(r.unit())},
-      {"helical", UJoint::helical(r.unit(), -0.1)},
-      {"prismatic", UJoint::prismatic(r.unit())},
-      {"cylindrical", r.joint(6)},
-      {"3 translations", r.joint(7)},
-  };
+  std::vector<std::pair<const char*, UJoint>> mobile{{"planar", UJoint::planar()}};
+  for (const auto& j : unidyn::test::otherMobileBaseJoints()) mobile.push_back(j);
   for (bool gravity : {false, true}) {
     const Eigen::Vector3d g = gravity ? kGravity : Eigen::Vector3d::Zero();
     for (BaseMode mode : {BaseMode::Fixed, BaseMode::FreeFloating}) {

@@ -1,12 +1,12 @@
 // Cross-check of unidyn's kinematics against Pinocchio (header-only, built with our flags).
 //
-// The same multibody tree is built in both libraries (the Pinocchio mirror, mirror.hpp): random trees from
+// The same multibody tree is built in both libraries (the Pinocchio mirror, support/pinocchio/mirror.hpp): random trees from
 // tests/support/random_model.hpp (every joint type, several arms, branches hanging from links, fixed / mobile
 // (planar) / free-floating / free-flying bases) and a hand-made tree with chains of fixed joints, also on mobile
 // bases with other joints (compare.hpp). At random (q, v, q̈) the test compares body and frame placements, LOCAL
 // and LOCAL_WORLD_ALIGNED frame Jacobians, frame twists, spatial and classical frame accelerations, J̇ q̇, the
 // stacked end-effector quantities and the centre of mass, to 1e-12 relative (max |ours − Pinocchio| /
-// max(1, max |Pinocchio|)); errors are ~1e-15. The conversions between the two libraries are mirror.hpp's.
+// max(1, max |Pinocchio|)); errors are ~1e-15. The conversions between the two libraries are the mirror's.
 //
 // Pinocchio's centerOfMass leaves out model.inertias[0] (bodies welded to the universe, here a fixed base and
 // what is fixed to it); unidyn counts every body, so the reference adds them back.
@@ -23,24 +23,14 @@
 #include <utility>
 
 #include "compare.hpp"
-#include "mirror.hpp"
+#include "support/pinocchio/mirror.hpp"
 
 namespace {
 
-using unidyn::Index;
-using Eigen::MatrixXd;
-using Eigen::VectorXd;
-using UModel = unidyn::Model<double>;
-using UData = unidyn::Data<double>;
-using UJoint = unidyn::Joint<double>;
+using namespace unidyn::test::cross_check;
 using UTransform = unidyn::Transform<double>;
-using unidyn::test::Errors;
-using unidyn::test::Mirror;
-using unidyn::test::describe;
-using unidyn::test::toPinQ;
-using unidyn::test::toPinV;
-using unidyn::test::toU;
-using unidyn::test::toUJacobian;
+using unidyn::pin::toU;
+using unidyn::pin::toUJacobian;
 using unidyn::test::weldedTree;
 
 constexpr double kTol = 1e-12;
@@ -48,7 +38,7 @@ constexpr double kTol = 1e-12;
 // ---- the comparison ----------------------------------------------------------------------------------------
 
 void compare(const UModel& um, const std::string& name, int samples, unsigned seed) {
-  const Mirror mir = unidyn::test::mirror(um);
+  const Mirror mir = unidyn::pin::mirror(um);
   const pinocchio::Model& pm = mir.model;
   pinocchio::Data pd(pm), pd0(pm);
   UData ud(um);
@@ -160,15 +150,10 @@ void compare(const UModel& um, const std::string& name, int samples, unsigned se
 constexpr int kSamples = 50;
 
 void runRandomTrees(unidyn::BaseMode mode, unsigned seed0) {
-  const int links[] = {9, 12, 16};
-  const int arms[] = {2, 3, 4};
-  for (int t = 0; t < 3; ++t) {
-    const unsigned seed = seed0 + 17u * static_cast<unsigned>(t);
-    unidyn::test::RandomTree<double> rnd(seed);
-    const UModel um = rnd.tree(mode, links[t], arms[t]);
-    const std::string name = std::string(unidyn::toString(mode)) + " tree " + std::to_string(t);
-    std::cout << name << ": " << describe(um) << "\n";
-    compare(um, name, kSamples, seed + 1000u);
+  for (const unidyn::test::RandomTreeCase& t : unidyn::test::randomTreeCases(mode, seed0)) {
+    const UModel um = t.build(mode);
+    std::cout << t.name << ": " << describe(um) << "\n";
+    compare(um, t.name, kSamples, t.seed + 1000u);
   }
 }
 
@@ -198,17 +183,8 @@ TEST_CASE("kinematics match Pinocchio: fixed joints folded into their parents", 
 }
 
 TEST_CASE("kinematics match Pinocchio: mobile bases on other joints", "[pinocchio]") {
-  unidyn::test::RandomTree<double> r(3u);
-  const std::pair<const char*, UJoint> bases[] = {
-      {"spherical", UJoint::spherical()},
-      {"revolute", UJoint::revolute(r.unit())},
-      {"helical", UJoint::helical(r.unit(), -0.1)},
-      {"prismatic", UJoint::prismatic(r.unit())},
-      {"cylindrical", r.joint(6)},
-      {"3 translations", r.joint(7)},
-  };
   unsigned seed = 7u;
-  for (const auto& [what, joint] : bases) {
+  for (const auto& [what, joint] : unidyn::test::otherMobileBaseJoints()) {
     const UModel um = weldedTree(seed++, unidyn::BaseMode::Mobile, joint);
     const std::string name = std::string("welded tree, mobile base on a ") + what + " joint";
     std::cout << name << ": " << describe(um) << "\n";
