@@ -281,3 +281,63 @@ TEST_CASE("linkTransform equals X_J(q) X_T for every joint type and axis", "[bui
       CHECK((fast.r - ref.r).norm() < 1e-14);
     }
 }
+
+TEST_CASE("inertia checks are relative to the inertia's trace; inconsistent ones on request", "[builder][inertia]") {
+  const auto add = [](ModelBuilder<S>& b, const RigidInertia<S>& I) {
+    b.addBody("body", "link2", "jb", Joint<S>::revolute(Vector3<S>::UnitZ()), Transform<S>(), I);
+  };
+  // a small body's real violation counts (the old absolute 1e-12 let this one through)
+  {
+    ModelBuilder<S> b = twoLinks();
+    b.allowDegenerateInertias();
+    CHECK_THROWS_WITH(add(b, RigidInertia<S>::fromMassComInertia(1e-3, Vector3<S>::Zero(), Vector3<S>(-1e-13, 1e-9, 1e-9).asDiagonal())),
+                      Contains("body 'body'") && Contains("not positive semi-definite"));
+  }
+  // a heavy point mass far from the origin: the parallel-axis shift leaves rounding at the scale of m |c|^2 in Ī,
+  // never a violation
+  {
+    ModelBuilder<S> b = twoLinks();
+    b.allowDegenerateInertias();
+    const RigidInertia<S> point = RigidInertia<S>::fromMassComInertia(100, Vector3<S>(10.1, -3.3, 7.7), Matrix3<S>::Zero());
+    const RigidInertia<S> moved = point.transformedBack(Transform<S>::fromPose(
+        Eigen::AngleAxis<S>(0.7, Vector3<S>(1, 2, 3).normalized()).toRotationMatrix(), Vector3<S>(0.3, 0.2, -0.1)));
+    CHECK_NOTHROW(add(b, moved));
+    CHECK(validate::inertiaViolation(moved).empty());
+  }
+  // allowInconsistentInertias: as written, but still finite, symmetric, m ≥ 0
+  {
+    ModelBuilder<S> b = twoLinks();
+    b.allowInconsistentInertias();
+    const RigidInertia<S> bad = RigidInertia<S>::fromMassComInertia(1, Vector3<S>::Zero(), Vector3<S>(0.01, 0.01, 0.05).asDiagonal());
+    CHECK_NOTHROW(add(b, bad));
+    CHECK(b.build().inertia(3).I == bad.I);
+    ModelBuilder<S> c = twoLinks();
+    c.allowInconsistentInertias();
+    CHECK_THROWS_WITH(add(c, RigidInertia<S>(-1.0, Vector3<S>::Zero(), Matrix3<S>::Identity())), Contains("mass must be positive"));
+  }
+  // the nearest consistent inertia and the bound (inertia_check.hpp)
+  const RigidInertia<S> bad = RigidInertia<S>::fromMassComInertia(2, Vector3<S>(0.1, 0, 0), Vector3<S>(0.01, 0.01, 0.05).asDiagonal());
+  const RigidInertia<S> near = nearestConsistentInertia(bad);
+  CHECK(validate::inertiaViolation(near).empty());
+  CHECK(near.mass == 2.0);
+  CHECK((near.com() - bad.com()).norm() < 1e-15);
+  const RigidInertia<S> bounded = boundInertia(RigidInertia<S>::Zero(), 1e-4, 1e-8);
+  CHECK(bounded.mass == 1e-4);
+  CHECK((bounded.I - 1e-8 * Matrix3<S>::Identity()).norm() < 1e-22);
+}
+
+TEST_CASE("a 20 000-body chain builds in linear time (no walk per body to the root)", "[builder][deep]") {
+  ModelBuilder<S> b;
+  b.setBase("b0", goodInertia(), BaseMode::Fixed);
+  const int n = 20000;
+  for (int k = 1; k <= n; ++k)
+    b.addBody("b" + std::to_string(k), "b" + std::to_string(k - 1), "j" + std::to_string(k),
+              Joint<S>::revolute(k % 2 ? Vector3<S>::UnitZ() : Vector3<S>::UnitY()),
+              Transform<S>::translation(Vector3<S>(0, 0, 0.01)), goodInertia());
+  b.addFrame("tip", "b" + std::to_string(n), Transform<S>(), /*end_effector=*/true);
+  const Model<S> m = b.build();
+  CHECK(m.bodies() == n + 1);
+  CHECK(m.parent(n) == n - 1);
+  CHECK(m.subtreeEnd(0) == n + 1);
+  CHECK(m.frame(m.endEffectors()[0]).body == n);
+}
