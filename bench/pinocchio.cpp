@@ -29,7 +29,7 @@ struct PinocchioCase {
 };
 
 // The Schur complement onto the joints from Pinocchio's CRBA (upper triangle of data.M, base block first), by the
-// same kernel as unidyn's schurComplement for a free base (detail::freeBaseFactor, FreeBaseFactor::apply,
+// same kernel as unidyn's schurComplement for a free base (freeBaseFactor, FreeBaseFactor::apply,
 // schurUpdate), so that the comparison is of the inertia passes. Pinocchio's base block is linear first: the kernel
 // reads it with the halves swapped (angular first), which leaves the complement as it is; Yt, JDt and vdot_p are in
 // that swapped order.
@@ -49,7 +49,7 @@ struct PinocchioSchur {
     Mp.topRightCorner<3, 3>() = Mb.bottomLeftCorner<3, 3>();
     Mp.bottomLeftCorner<3, 3>() = Mb.topRightCorner<3, 3>();
     Mp.bottomRightCorner<3, 3>() = Mb.topLeftCorner<3, 3>();
-    if (unidyn::detail::freeBaseFactor(Mp, factor) >= 0) return false;
+    if (unidyn::freeBaseFactor(Mp, factor) >= 0) return false;
     Eigen::Vector3d y1, y2, x1, x2;
     for (Index c = 0; c < na; ++c) {
       const auto col = data.M.col(6 + c);  // Map's column: rows 0–2 force, 3–5 moment
@@ -60,7 +60,7 @@ struct PinocchioSchur {
       JDt.row(c).tail<3>() = x2.transpose();
     }
     Ma = data.M.bottomRightCorner(na, na).selfadjointView<Eigen::Upper>();
-    unidyn::detail::schurUpdate(Yt, Ma, M);
+    unidyn::schurUpdate(Yt, Ma, M);
     return true;
   }
   // q̈ = M^{-1}(T − C − JD^T (fb − Cp)), V̇b = Mp^{-1}(fb − Cp) − JD q̈, from τ and the nonlinear effects

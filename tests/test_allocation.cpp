@@ -183,6 +183,19 @@ TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
       CHECK(allocations([&] { (void)inverseReducedInertia(ws); }) == 0);
       CHECK(allocations([&] { (void)inverseGeneralizedInertia(ws); }) == 0);
       CHECK(allocations([&] { (void)operationalSpaceInverseInertia(ws); }) == 0);
+      // the stamp of the position stage: the same q again skips the composite-inertia pass, a new q or a crba in
+      // between runs it; neither allocates
+      const VectorX<S> q2 = r.config(m);
+      CHECK(allocations([&] {
+              schurComplement(m, d, ws, q2);
+              generalizedJacobians(m, d, ws, q2, ReferenceFrame::WorldAligned);
+              reducedInertia(m, d, ws, q2);
+              reducedBias(m, d, ws, q2, v);
+            }) == 0);
+      CHECK(allocations([&] {
+              (void)crba(m, d, q);
+              reducedOperators(m, d, ws, q2, v);
+            }) == 0);
     }
   }
 }

@@ -154,7 +154,7 @@ TEST_CASE("a free base's Mp factor through the centre of mass: G^T G = Mp^{-1}; 
     const RigidInertia<S> I = r.inertia().transformedBack(r.transform());
     const Matrix6<S> Mp = I.toMatrix();
     FreeBaseFactor<S> F;
-    REQUIRE(detail::freeBaseFactor(I.I, I.h, I.mass, F) == -1);
+    REQUIRE(freeBaseFactor(I.I, I.h, I.mass, F) == -1);
     Matrix6<S> G = Matrix6<S>::Zero(), X = Matrix6<S>::Zero();  // G and Mp^{-1} column by column
     Vector3<S> y1, y2, x1, x2;
     for (int c = 0; c < 6; ++c) {
@@ -166,15 +166,15 @@ TEST_CASE("a free base's Mp factor through the centre of mass: G^T G = Mp^{-1}; 
     CHECK(test::relErr(Matrix6<S>(G.transpose() * G * Mp), Matrix6<S>::Identity()) < 1e-12);
     CHECK(test::relErr(Matrix6<S>(X * Mp), Matrix6<S>::Identity()) < 1e-12);
     FreeBaseFactor<S> F6;  // the same from the 6 × 6 matrix
-    REQUIRE(detail::freeBaseFactor(Mp, F6) == -1);
+    REQUIRE(freeBaseFactor(Mp, F6) == -1);
     CHECK(test::relErr(F6.Lc_inv, F.Lc_inv) < 1e-14);
   }
   FreeBaseFactor<S> F;
-  CHECK(detail::freeBaseFactor(Matrix3<S>::Identity().eval(), Vector3<S>::Zero().eval(), S(0), F) == 3);  // no mass
+  CHECK(freeBaseFactor(Matrix3<S>::Identity().eval(), Vector3<S>::Zero().eval(), S(0), F) == 3);  // no mass
   // a point mass: no rotational inertia about its centre of mass
   const Vector3<S> c(0.3, -0.2, 0.5);
   const RigidInertia<S> point = RigidInertia<S>::fromMassComInertia(2.0, c, Matrix3<S>::Zero());
-  CHECK(detail::freeBaseFactor(point.I, point.h, point.mass, F) >= 0);
+  CHECK(freeBaseFactor(point.I, point.h, point.mass, F) >= 0);
 }
 
 TEST_CASE("recursive, explicit and partitioned reduced operators agree", "[reduced][reference]") {
@@ -585,4 +585,132 @@ TEST_CASE("the reduced operators are templated on the scalar: long double agrees
   CHECK(rel(VectorX<S>(wl.C.cast<S>()), wd.C) < 1e-12);
   CHECK(rel(MatrixX<S>(wl.J.cast<S>()), wd.J) < 1e-12);
   CHECK(rel(MatrixX<S>(wl.JD.cast<S>()), wd.JD) < 1e-12);
+}
+
+TEST_CASE("the position stage runs once per q: the stamp sees another q, another Data, a crba in between", "[reduced][stages]") {
+  test::RandomTree<S> r(4100);
+  const Model<S> m0 = r.tree(BaseMode::FreeFloating, 10, 2, true);
+  const Model<S> mp = withPassiveDofs(m0, r, 0.25);
+  const std::vector<std::pair<const Model<S>*, Partition<S>>> cases{{&m0, Partition<S>(m0)}, {&mp, Partition<S>(mp)}};
+  for (const auto& [mptr, P] : cases) {
+    const Model<S>& m = *mptr;
+    Data<S> d(m), d2(m);
+    ReducedWorkspace<S> ws(m, P);
+    INFO("free base fast path: " << ws.free_base << ", np = " << P.np());
+    const VectorX<S> q = r.config(m), q2 = r.config(m), v = r.velocity(m);
+    // the reference: each part in a fresh workspace and a fresh Data
+    const auto fresh = [&](auto&& call) {
+      Data<S> df(m);
+      ReducedWorkspace<S> wf(m, P);
+      call(df, wf);
+      return wf;
+    };
+    const ReducedWorkspace<S> jw = fresh([&](Data<S>& df, ReducedWorkspace<S>& wf) {
+      generalizedJacobians(m, df, wf, q, ReferenceFrame::WorldAligned);
+    });
+    const ReducedWorkspace<S> all = fresh([&](Data<S>& df, ReducedWorkspace<S>& wf) { reducedOperators(m, df, wf, q, v); });
+
+    schurComplement(m, d, ws, q);
+    CHECK(ws.position_passes == 1);
+    // other algorithms between the stages rewrite the placements X_up (the base's too), not the composite inertias
+    forwardKinematics(m, d, q2, v);
+    rnea(m, d, q2, v, v);
+    aba(m, d, q2, v, v);
+    generalizedJacobians(m, d, ws, q, ReferenceFrame::WorldAligned);
+    CHECK(ws.position_passes == 1);  // the pass is not run again
+    CHECK(rel(ws.J, jw.J) == 0.0);   // and the result is the fresh one, to the bit
+    reducedInertia(m, d, ws, q);
+    reducedBias(m, d, ws, q, v);
+    CHECK(ws.position_passes == 1);
+    CHECK(rel(ws.M, all.M) == 0.0);
+    CHECK(rel(ws.J, all.J) == 0.0);
+    CHECK(rel(ws.C, all.C) == 0.0);
+    const VectorX<S> q_same = q;  // equal values in other storage: the same stamp
+    disturbanceJacobian(m, d, ws, q_same);
+    CHECK(ws.position_passes == 1);
+    // a crba at another q in the same Data is seen (its base-coordinate fields changed): the pass runs again
+    crba(m, d, q2);
+    generalizedJacobians(m, d, ws, q, ReferenceFrame::WorldAligned);
+    CHECK(ws.position_passes == 2);
+    CHECK(rel(ws.J, jw.J) == 0.0);
+    crba(m, d, q);  // at the same q it changes nothing
+    schurComplement(m, d, ws, q);
+    CHECK(ws.position_passes == 2);
+    // another Data, another q
+    disturbanceJacobian(m, d2, ws, q);
+    CHECK(ws.position_passes == 3);
+    disturbanceJacobian(m, d2, ws, q2);
+    CHECK(ws.position_passes == 4);
+    CHECK(rel(ws.JD, fresh([&](Data<S>& df, ReducedWorkspace<S>& wf) { disturbanceJacobian(m, df, wf, q2); }).JD) == 0.0);
+  }
+}
+
+TEST_CASE("a stage read before it was computed, or at another q, is reported", "[reduced][stages]") {
+  test::RandomTree<S> r(4200);
+  const Model<S> m0 = r.tree(BaseMode::FreeFloating, 10, 2, true);
+  const Model<S> mp = withPassiveDofs(m0, r, 0.25);
+  const std::vector<std::pair<const Model<S>*, Partition<S>>> cases{{&m0, Partition<S>(m0)}, {&mp, Partition<S>(mp)}};
+  using Catch::Contains;
+  for (const auto& [mptr, P] : cases) {
+    const Model<S>& m = *mptr;
+    Data<S> d(m), other(m);
+    ReducedWorkspace<S> ws(m, P);
+    INFO("free base fast path: " << ws.free_base << ", np = " << P.np());
+    const VectorX<S> q = r.config(m), q2 = r.config(m), v = r.velocity(m);
+    const VectorX<S> ta = randomVector(r, P.na()), tp = randomVector(r, P.np()), h = randomVector(r, P.np());
+    const VectorX<S> fe = randomVector(r, 6 * ws.m);
+    MatrixX<S> Jf(6, P.na());
+    const Index f = m.endEffectors().front();
+    // nothing computed yet
+    CHECK_THROWS_WITH(reducedForwardDynamics(ws, ta, tp),
+                      Contains("reducedForwardDynamics") && Contains("M's factor") && Contains("reducedBias"));
+    CHECK_THROWS_WITH(reducedInverseDynamics(ws, ta, tp), Contains("reducedInverseDynamics") && Contains("M (schurComplement"));
+    CHECK_THROWS_WITH(reducedPassiveForces(ws, tp, ta, fe), Contains("Mp, Map and JD"));
+    CHECK_THROWS_WITH(passiveVelocityFromMomentum(ws, ta, h), Contains("passiveVelocityFromMomentum"));
+    CHECK_THROWS_WITH(frameTwistsFromMomentum(ws, ta, h), Contains("generalized Jacobians J"));
+    CHECK_THROWS_WITH(generalizedJacobian(m, d, ws, f, ReferenceFrame::Local, Jf), Contains("generalizedJacobian"));
+    CHECK_THROWS_WITH(factorReducedInertia(ws), Contains("M (schurComplement"));
+    CHECK_THROWS_WITH(inverseReducedInertia(ws), Contains("M's factor"));
+    CHECK_THROWS_WITH(inverseGeneralizedInertia(ws), Contains("M's factor"));
+    CHECK_THROWS_WITH(operationalSpaceInverseInertia(ws), Contains("operationalSpaceInverseInertia"));
+    CHECK_THROWS_WITH(reactionNullSpace(ws), Contains("reactionNullSpace"));
+    CHECK_THROWS_WITH(reducedBias(m, d, ws, q, v), Contains("reducedBias") && Contains("Mp, Map and JD"));
+    // the position stage alone: what reads it runs, the solves still need the velocity stage
+    reducedInertia(m, d, ws, q);
+    CHECK_NOTHROW(passiveVelocityFromMomentum(ws, ta, h));
+    CHECK_NOTHROW(frameTwistsFromMomentum(ws, ta, h));
+    CHECK_NOTHROW(inverseGeneralizedInertia(ws));
+    CHECK_NOTHROW(operationalSpaceInverseInertia(ws));
+    CHECK_NOTHROW(reactionNullSpace(ws));
+    CHECK_THROWS_WITH(reducedForwardDynamics(ws, ta, tp, fe), Contains("C, Cp, Ca (reducedBias"));
+    CHECK_THROWS_WITH(reducedInverseDynamics(ws, ta, tp, fe), Contains("C, Cp, Ca (reducedBias"));
+    // the velocity stage at a stale q
+    CHECK_THROWS_WITH(reducedBias(m, d, ws, q2, v), Contains("q is not the q of the position stage"));
+    reducedBias(m, d, ws, q, v);
+    CHECK_NOTHROW(reducedForwardDynamics(ws, ta, tp, fe));
+    CHECK_NOTHROW(reducedInverseDynamics(ws, ta, tp, fe));
+    CHECK_NOTHROW(reducedPassiveForces(ws, tp, ta, fe));
+    // one frame's generalized Jacobian reads the Data of the position stage, world-aligned also its base placement
+    forwardKinematics(m, d, q2);
+    CHECK_NOTHROW(generalizedJacobian(m, d, ws, f, ReferenceFrame::Local, Jf));
+    CHECK_THROWS_WITH(generalizedJacobian(m, d, ws, f, ReferenceFrame::WorldAligned, Jf), Contains("base placement"));
+    CHECK_THROWS_WITH(generalizedJacobian(m, other, ws, f, ReferenceFrame::Local, Jf), Contains("not the Data"));
+    // the position stage at a new q clears every later stage
+    disturbanceJacobian(m, d, ws, q2);
+    CHECK_THROWS_WITH(reducedForwardDynamics(ws, ta, tp), Contains("M's factor") && Contains("reducedBias"));
+    CHECK_THROWS_WITH(reducedInverseDynamics(ws, ta, tp), Contains("M (schurComplement"));
+    CHECK_THROWS_WITH(frameTwistsFromMomentum(ws, ta, h), Contains("generalized Jacobians J"));
+    CHECK_THROWS_WITH(inverseReducedInertia(ws), Contains("M's factor"));
+    CHECK_NOTHROW(generalizedJacobian(m, d, ws, f, ReferenceFrame::WorldAligned, Jf));
+    // a free base's generalizedJacobians forms J alone: the solves with frame wrenches also need Jp
+    schurComplement(m, d, ws, q2);
+    factorReducedInertia(ws);
+    generalizedJacobians(m, d, ws, q2);
+    reducedBias(m, d, ws, q2, v);
+    CHECK_NOTHROW(reducedForwardDynamics(ws, ta, tp));
+    if (ws.free_base)
+      CHECK_THROWS_WITH(reducedForwardDynamics(ws, ta, tp, fe), Contains("the frames' Jacobians J_full, Jp, Ja"));
+    else
+      CHECK_NOTHROW(reducedForwardDynamics(ws, ta, tp, fe));
+  }
 }
