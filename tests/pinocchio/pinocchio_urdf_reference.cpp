@@ -16,6 +16,9 @@
 //    "frame_types": ["BODY", ...],                 // optional; frames the per-frame quantities cover (default BODY)
 //    "gravity": [3],                               // optional; model.gravity.linear() (world). The dynamics
 //                                                  // quantities below require it: no silent (0, 0, -9.81) default
+//    "inertias": [{"joint": name, "mass", "lever": [3], "inertia": [[3] x 3] (about the COM)}, ...],
+//                                                  // optional; replace model.inertias[joint] before anything is
+//                                                  // computed (the caller's repaired inertias, LoadOptions::inertia)
 //    "samples": [{"q": [nq], "v": [nv], "a": [nv],
 //                 "tau": [nv],                     // for aba, aba_fext
 //                 "fext": [[6] x njoints]}, ...]}  // for rnea_fext, aba_fext: one force per joint (universe
@@ -401,6 +404,16 @@ json run(const json& req) {
   if (base == "fixed") pinocchio::urdf::buildModel(path, model);
   else if (base == "free-floating") pinocchio::urdf::buildModel(path, pinocchio::JointModelFreeFlyer(), model);
   else fail("request: \"base\" must be \"fixed\" or \"free-floating\", got \"" + base + "\"");
+  if (req.contains("inertias")) {
+    for (const json& in : req.at("inertias")) {
+      const std::string name = in.at("joint").get<std::string>();
+      if (!model.existJointName(name)) fail("request: \"inertias\": no joint named \"" + name + "\"");
+      Eigen::Matrix3d I;
+      for (int r = 0; r < 3; ++r) I.row(r) = readArray(in.at("inertia").at(static_cast<size_t>(r)), 3, "inertia row").transpose();
+      model.inertias[model.getJointId(name)] =
+          pinocchio::Inertia(in.at("mass").get<double>(), readArray(in.at("lever"), 3, "lever"), I);
+    }
+  }
   bool has_gravity = false;
   if (req.contains("gravity")) {
     const VectorXd g = readArray(req.at("gravity"), 3, "request: \"gravity\"");

@@ -43,6 +43,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -144,9 +145,11 @@ std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
-json callReference(const json& request, const std::string& tag) {
+// The reference's reply to `request`. With `failure`, a reference that exits with an error (Pinocchio refuses the
+// URDF) gives a null reply and its message in *failure instead of failing the test.
+json callReference(const json& request, const std::string& tag, std::string* failure = nullptr) {
   const std::string stem = std::string(UNIDYN_PIN_WORK_DIR) + "/pinocchio_urdf_" + tag;
-  const std::string req_path = stem + "_request.json", reply_path = stem + "_reply.json";
+  const std::string req_path = stem + "_request.json", reply_path = stem + "_reply.json", err_path = stem + "_stderr.txt";
   {
     std::ofstream out(req_path, std::ios::binary | std::ios::trunc);
     REQUIRE(out);
@@ -158,9 +161,20 @@ json callReference(const json& request, const std::string& tag) {
   // Only the reference process gets the wheel's library directories (this one keeps Debian's urdfdom and
   // console_bridge); its build RPATH would do as well, the variable covers an installed or stripped build.
   const std::string cmd = "LD_LIBRARY_PATH=" + shellQuote(UNIDYN_PIN_LIBRARY_PATH) + "${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} " +
-                          shellQuote(UNIDYN_PIN_REFERENCE) + " " + shellQuote(req_path) + " " + shellQuote(reply_path);
+                          shellQuote(UNIDYN_PIN_REFERENCE) + " " + shellQuote(req_path) + " " + shellQuote(reply_path) +
+                          (failure ? " 2>" + shellQuote(err_path) : std::string());
   const int rc = std::system(cmd.c_str());
   INFO("command: " << cmd);
+  if (failure && rc != 0) {
+    std::ifstream err(err_path);
+    std::ostringstream text;
+    text << err.rdbuf();
+    *failure = text.str();
+    std::remove(err_path.c_str());
+    std::remove(req_path.c_str());
+    return json();
+  }
+  if (failure) std::remove(err_path.c_str());
   REQUIRE(rc == 0);
   std::ifstream in(reply_path, std::ios::binary);
   REQUIRE(in);
@@ -442,9 +456,23 @@ struct Robot {
 // the joint's LOCAL frame, is the sum over the bodies it carries of the wrench moved by the body frame's placement in
 // the joint (a URDF link frame is its joint's frame: identity for the moving links; a fixed base sits on the
 // universe, whose entry Pinocchio ignores, as unidyn's fixed joint 0 projects its wrench on no DoF).
+// The sweep over every robot file passes fewer states, an inertia policy and the inertias that policy changed
+// (sent to Pinocchio for the same joints, so that both sides evaluate the same model).
+struct DynamicsOptions {
+  int samples = kDynamicsSamples;
+  unidyn::InertiaPolicy inertia = unidyn::InertiaPolicy::Keep;
+  json inertias = json::array();  // the reference's "inertias"
+  // Where Pinocchio's M is singular to rounding (condition number > 1e12: iCub's point-mass head on its neck's two
+  // axes), forward dynamics is not determined by the model, and two correct ABAs differ: aba is then checked by its
+  // residual M q̈ + nle − τ (Pinocchio's M and nle), relative to |M| |q̈| + |τ|, instead of against Pinocchio's q̈.
+  bool residual_where_singular = false;
+};
+
 void compareDynamics(const std::string& path, const std::string& base, const std::string& robot_name,
                      unidyn::BaseMode mode, const Mapping& map, const json& pm,
-                     const std::map<std::string, PinFrame>& pin_frames, bool gravity, unsigned seed) {
+                     const std::map<std::string, PinFrame>& pin_frames, bool gravity, unsigned seed,
+                     const DynamicsOptions& dopt = {}) {
+  const int nsamples = dopt.samples;
   const std::string name = robot_name + ", " + base + " base, " + (gravity ? "gravity (0, 0, -9.81)" : "no gravity");
   const std::string tag = robot_name + "_" + base + (gravity ? "_gravity" : "_nogravity");
   const Eigen::Vector3d g = gravity ? kGravity : Eigen::Vector3d::Zero();
@@ -452,6 +480,7 @@ void compareDynamics(const std::string& path, const std::string& base, const std
   opt.base = mode;
   opt.gravity = g;
   opt.warning = [](const std::string&) {};  // reported by the kinematics part
+  opt.inertia = dopt.inertia;
   const UModel um = unidyn::urdf::loadModel(path, opt);
   UData ud(um);
   REQUIRE(um.gravity() == g);
@@ -478,7 +507,7 @@ void compareDynamics(const std::string& path, const std::string& base, const std
   };
   std::vector<State> states;
   json samples = json::array();
-  for (int s = 0; s < kDynamicsSamples; ++s) {
+  for (int s = 0; s < nsamples; ++s) {
     State st;
     st.q = s == 0 ? unidyn::neutral(um) : unidyn::randomConfiguration(um, rng);
     st.v.resize(um.nv());
@@ -510,15 +539,16 @@ void compareDynamics(const std::string& path, const std::string& base, const std
                                                     "generalized_gravity", "momentum", "kinetic_energy",
                                                     "potential_energy", "com"})},
                         {"frame_types", json::array()},
+                        {"inertias", dopt.inertias},
                         {"samples", samples}};
   const json reply = callReference(request, tag);
   REQUIRE(toVector(reply.at("gravity")) == g);
   REQUIRE(reply.at("model").at("nv") == pm.at("nv"));
-  REQUIRE(reply.at("samples").size() == static_cast<size_t>(kDynamicsSamples));
+  REQUIRE(reply.at("samples").size() == static_cast<size_t>(nsamples));
 
   Errors err;
   size_t inexact = 0, numbers = 0;
-  for (int s = 0; s < kDynamicsSamples; ++s) {
+  for (int s = 0; s < nsamples; ++s) {
     const json& rs = reply.at("samples")[static_cast<size_t>(s)];
     const State& st = states[static_cast<size_t>(s)];
     const std::string at = name + ", sample " + std::to_string(s) + (s == 0 ? " (neutral q)" : "");
@@ -532,9 +562,20 @@ void compareDynamics(const std::string& path, const std::string& base, const std
     err.add("rnea", unidyn::rnea(um, ud, st.q, st.v, st.a), fromPinV(map, toVector(rs.at("rnea"))), at);
     err.add("rnea + fext", unidyn::rnea(um, ud, st.q, st.v, st.a, &st.fext),
             fromPinV(map, toVector(rs.at("rnea_fext"))), at);
-    err.add("aba", unidyn::aba(um, ud, st.q, st.v, st.tau), fromPinV(map, toVector(rs.at("aba"))), at);
-    err.add("aba + fext", unidyn::aba(um, ud, st.q, st.v, st.tau, &st.fext),
-            fromPinV(map, toVector(rs.at("aba_fext"))), at);
+    const MatrixXd Mp = fromPinM(map, toMatrix(rs.at("crba")));
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> es(Mp, Eigen::EigenvaluesOnly);
+    const bool singular = es.eigenvalues().minCoeff() < 1e-12 * es.eigenvalues().maxCoeff();
+    if (dopt.residual_where_singular && singular) {
+      const VectorXd qdd = unidyn::aba(um, ud, st.q, st.v, st.tau);
+      const VectorXd r = Mp * qdd + fromPinV(map, toVector(rs.at("nle"))) - st.tau;
+      err.addValue("aba (residual: M singular to rounding)",
+                   r.cwiseAbs().maxCoeff() / (Mp.cwiseAbs().maxCoeff() * qdd.cwiseAbs().maxCoeff() + st.tau.cwiseAbs().maxCoeff()),
+                   at);
+    } else {
+      err.add("aba", unidyn::aba(um, ud, st.q, st.v, st.tau), fromPinV(map, toVector(rs.at("aba"))), at);
+      err.add("aba + fext", unidyn::aba(um, ud, st.q, st.v, st.tau, &st.fext),
+              fromPinV(map, toVector(rs.at("aba_fext"))), at);
+    }
     err.add("crba (M)", unidyn::crba(um, ud, st.q), fromPinM(map, toMatrix(rs.at("crba"))), at);
     err.add("nonLinearEffects", unidyn::nonLinearEffects(um, ud, st.q, st.v), fromPinV(map, toVector(rs.at("nle"))),
             at);
@@ -555,7 +596,7 @@ void compareDynamics(const std::string& path, const std::string& base, const std
     err.addValue("potential energy", std::abs(unidyn::potentialEnergy(um, ud) - Up) / std::max(1.0, std::abs(Up)), at);
     err.add("centre of mass", c, toVector(rs.at("com").at("all_bodies")), at);
   }
-  std::cout << name << ": " << kDynamicsSamples << " states, nv " << um.nv()
+  std::cout << name << ": " << nsamples << " states, nv " << um.nv()
             << (m0 > 0.0 ? ", mass welded to the universe " + std::to_string(m0) + " kg" : std::string()) << "\n";
   INFO(name << ": " << inexact << " of " << numbers << " numbers changed crossing JSON");
   CHECK(inexact == 0);
@@ -827,11 +868,97 @@ const Robot kRobots[] = {
     {"Baxter", "baxter_description/urdf/baxter.urdf", {"left_gripper", "right_gripper"}},  // the dual-arm robot
     {"Talos", "talos_data/robots/talos_reduced.urdf"},
     {"UR5", "ur_description/urdf/ur5_robot.urdf"},
-    // beyond the four, which have no continuous joints (Pinocchio's (cos θ, sin θ) coordinates). TIAGo and PR2
-    // would be others, but unidyn rejects one inertia of each that Pinocchio accepts (not positive semi-definite:
-    // tiago's base_antenna_left_link; triangle inequality: pr2's sensor_mount_link).
+    // beyond the four, which have no continuous joints (Pinocchio's (cos θ, sin θ) coordinates); TIAGo and PR2
+    // have some too, in the sweep over every file below
     {"Kinova", "kinova_description/robots/kinova.urdf"},
 };
+
+// Pinocchio's BODY frames by name.
+std::map<std::string, PinFrame> bodyFrames(const json& pm) {
+  std::map<std::string, PinFrame> out;
+  for (const json& f : pm.at("frames")) {
+    if (f.at("type").get<std::string>() != "BODY") continue;
+    const json& X = f.at("placement");
+    out[f.at("name").get<std::string>()] = PinFrame{f.at("id").get<int>(), f.at("parent_joint").get<int>(),
+                                                    f.at("name").get<std::string>(), toMatrix(X.at("rotation")),
+                                                    toVector(X.at("translation"))};
+  }
+  return out;
+}
+
+// Every example-robot-data URDF (found at run time), free-floating, gravity on, kSweepSamples states: loaded by
+// default (keep) or, where a joint moves no inertia, with repair, whose changed bodies' inertias go to Pinocchio
+// too; files Pinocchio refuses are skipped with its reason. Two reference calls per robot (model, then all states).
+constexpr int kSweepSamples = 3;
+
+void compareEveryRobotFile() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(UNIDYN_PIN_ROBOTS))
+    if (e.is_regular_file() && e.path().extension() == ".urdf") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  REQUIRE(files.size() >= 60);
+  static int loaded_keep = 0, loaded_repair = 0, skipped = 0;  // Catch runs the test case once per section
+  unsigned seed = 7000;
+  for (const std::string& path : files) {
+    const std::string rel = std::filesystem::relative(path, UNIDYN_PIN_ROBOTS).string();
+    std::string tag = rel;
+    std::replace_if(tag.begin(), tag.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
+    seed += 10;
+    DYNAMIC_SECTION(rel) {
+      std::string refused;
+      const json reply0 = callReference({{"urdf", path}, {"base", "free-floating"}, {"samples", json::array()}},
+                                        "sweep_" + tag + "_model", &refused);
+      if (reply0.is_null()) {
+        std::cout << rel << ": skipped, Pinocchio refuses it: " << refused;
+        ++skipped;
+        continue;
+      }
+      unidyn::urdf::LoadOptions opt;
+      opt.base = unidyn::BaseMode::FreeFloating;
+      opt.warning = [](const std::string&) {};
+      unidyn::urdf::LoadReport report;
+      DynamicsOptions dopt;
+      dopt.samples = kSweepSamples;
+      dopt.residual_where_singular = true;
+      std::string keep_error;
+      UModel um = [&] {
+        try {
+          return unidyn::urdf::loadModel(path, opt, &report);
+        } catch (const unidyn::urdf::UrdfError& e) {
+          keep_error = e.what();
+          INFO(rel << ": " << keep_error);
+          REQUIRE(keep_error.find("'repair'") != std::string::npos);  // only a joint that moves no inertia
+          opt.inertia = dopt.inertia = unidyn::InertiaPolicy::Repair;
+          return unidyn::urdf::loadModel(path, opt, &report);
+        }
+      }();
+      size_t kept = 0;
+      std::set<std::string> changed;  // bodies whose inertia repair changed: Pinocchio gets the same
+      for (const unidyn::urdf::InertiaIssue& issue : report.inertia) {
+        kept += issue.action == "kept as written";
+        if (opt.inertia != unidyn::InertiaPolicy::Repair || !changed.insert(issue.body).second) continue;
+        const unidyn::RigidInertia<double>& I = um.inertia(um.bodyId(issue.body));
+        const Eigen::Matrix3d Ic = I.inertiaAboutCom();
+        json rows = json::array();
+        for (int r = 0; r < 3; ++r) rows.push_back(toJson(Eigen::Vector3d(Ic.row(r).transpose())));
+        dopt.inertias.push_back({{"joint", um.jointName(um.bodyId(issue.body))},
+                                 {"mass", I.mass},
+                                 {"lever", toJson(Eigen::Vector3d(I.com()))},
+                                 {"inertia", rows}});
+      }
+      const json& pm = reply0.at("model");
+      const Mapping map = mapJoints(um, pm, rel);
+      std::cout << rel << ": nv " << um.nv() << ", " << (keep_error.empty() ? "keep" : "repair") << ", " << kept
+                << " inertias kept as written, " << dopt.inertias.size() << " bodies repaired or bounded\n";
+      compareDynamics(path, "free-floating", "sweep_" + tag, unidyn::BaseMode::FreeFloating, map, pm, bodyFrames(pm),
+                      /*gravity=*/true, seed, dopt);
+      ++(keep_error.empty() ? loaded_keep : loaded_repair);
+    }
+    if (path == files.back() && static_cast<size_t>(loaded_keep + loaded_repair + skipped) == files.size())
+      std::cout << "every robot file: " << files.size() << " URDF files; " << loaded_keep << " by default, "
+                << loaded_repair << " with repair, " << skipped << " skipped (Pinocchio refuses them)\n";
+  }
+}
 
 void compareBothBases(const Robot& robot, unsigned seed) {
   compareRobot(robot, unidyn::BaseMode::Fixed, seed);
@@ -853,6 +980,9 @@ TEST_CASE("URDF import matches Pinocchio: Panda", "[pinocchio][urdf]") { compare
 TEST_CASE("URDF import matches Pinocchio: Baxter", "[pinocchio][urdf]") { compareBothBases(kRobots[1], 202u); }
 TEST_CASE("URDF import matches Pinocchio: Talos (reduced)", "[pinocchio][urdf]") { compareBothBases(kRobots[2], 303u); }
 TEST_CASE("URDF import matches Pinocchio: UR5", "[pinocchio][urdf]") { compareBothBases(kRobots[3], 404u); }
+TEST_CASE("URDF import matches Pinocchio: every example-robot-data file Pinocchio loads", "[pinocchio][urdf][sweep]") {
+  compareEveryRobotFile();
+}
 TEST_CASE("URDF import matches Pinocchio: Kinova (continuous joints)", "[pinocchio][urdf]") {
   compareBothBases(kRobots[4], 505u);
 }
