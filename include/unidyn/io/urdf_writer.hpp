@@ -47,6 +47,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "unidyn/model/model.hpp"
@@ -270,19 +271,15 @@ inline std::string toUrdf(const Model<double>& model, const std::string& robot_n
       os << "      <mass value=\"";
       w.num(M.mass);
       os << "\"/>\n";
-      os << "      <inertia ixx=\"";
-      w.num(Ic(0, 0));
-      os << "\" ixy=\"";
-      w.num(sym(0, 1));
-      os << "\" ixz=\"";
-      w.num(sym(0, 2));
-      os << "\" iyy=\"";
-      w.num(Ic(1, 1));
-      os << "\" iyz=\"";
-      w.num(sym(1, 2));
-      os << "\" izz=\"";
-      w.num(Ic(2, 2));
-      os << "\"/>\n";
+      os << "      <inertia";
+      const std::pair<const char*, double> moments[] = {{"ixx", Ic(0, 0)},   {"ixy", sym(0, 1)}, {"ixz", sym(0, 2)},
+                                                        {"iyy", Ic(1, 1)},   {"iyz", sym(1, 2)}, {"izz", Ic(2, 2)}};
+      for (const auto& [name, value] : moments) {
+        os << ' ' << name << "=\"";
+        w.num(value);
+        os << '"';
+      }
+      os << "/>\n";
       os << "    </inertial>\n";
       os << "  </link>\n";
     }
