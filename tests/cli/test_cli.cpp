@@ -557,3 +557,42 @@ TEST_CASE("cli robots: ur5", "[.][robots][ur5]") {
   checkTables(path, "mobile");
 }
 #endif
+
+TEST_CASE("cli: --inertia keep|repair|reject", "[cli][inertia]") {
+  const TempDir tmp;
+  // link c's principal moments (0.1, 0.1, 1) break the triangle inequality
+  const std::string path = tmp.file("triangle.urdf",
+                                    "<robot name=\"r\"><link name=\"b\"/><link name=\"c\"><inertial><mass value=\"1\"/>"
+                                    "<inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"1\"/></inertial></link>"
+                                    "<joint name=\"j\" type=\"continuous\"><parent link=\"b\"/><child link=\"c\"/>"
+                                    "<axis xyz=\"0 0 1\"/></joint></robot>");
+  for (const char* policy : {"", "keep"}) {  // keep, the default: loads, one warning in the output and on stderr
+    std::vector<std::string> args{"info", path, "--json"};
+    if (*policy) args.insert(args.end(), {"--inertia", policy});
+    const Run r = runCli(args);
+    INFO(show(args, r));
+    REQUIRE(r.status == 0);
+    const json info = json::parse(r.out);
+    REQUIRE(info.at("warnings").size() == 1);
+    CHECK_THAT(info.at("warnings")[0].get<std::string>(), Contains("link 'c'") && Contains("triangle inequality"));
+    CHECK_THAT(r.err, StartsWith("unidyn info: warning: " + path + ": link 'c'") && Contains("as written"));
+  }
+  {
+    const std::vector<std::string> args{"info", path, "--inertia", "repair"};
+    const Run r = runCli(args);
+    INFO(show(args, r));
+    CHECK(r.status == 0);
+    CHECK_THAT(r.err, Contains("link 'c'") && Contains("repaired"));
+  }
+  checkUsageError({"info", path, "--inertia", "fix"}, "bad --inertia value 'fix'");
+  const std::vector<std::string> args{"info", path, "--inertia", "reject"};
+  const Run r = runCli(args);
+  INFO(show(args, r));
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, StartsWith("unidyn info: error: ") && Contains("link 'c'") && Contains("triangle inequality"));
+  // a joint that moves no inertia: an error naming it and repair, which bounds its body
+  checkLoadError(kUrdfDir + "singular.urdf", "'repair'");
+  const Run s = runCli({"info", kUrdfDir + "singular.urdf", "--inertia", "repair"});
+  CHECK(s.status == 0);
+  CHECK_THAT(s.err, Contains("joint 'j1'") && Contains("bounded"));
+}

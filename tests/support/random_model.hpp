@@ -23,7 +23,7 @@ struct RandomTree {
   int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
   Vector3<S> vec(S a = S(-1), S b = S(1)) { return Vector3<S>(uniform(a, b), uniform(a, b), uniform(a, b)); }
   Vector3<S> unit() { return vec().normalized(); }
-  Matrix3<S> rotation() { return detail::randomQuaternion<S>(rng).toRotationMatrix(); }
+  Matrix3<S> rotation() { return randomQuaternion<S>(rng).toRotationMatrix(); }
   Transform<S> transform(S len = S(0.5)) { return Transform<S>::fromPose(rotation(), vec(-len, len)); }
   Motion<S> motion() { return Motion<S>(vec(), vec()); }
   Force<S> force() { return Force<S>(vec(), vec()); }

@@ -55,18 +55,17 @@ Vector3<S> projectOntoTriangleCone(const Vector3<S>& l) {
   Vector3<S> best = Vector3<S>::Zero();  // the apex: always feasible
   S best_d = (best - l).squaredNorm();
   for (int set = 0; set < 8; ++set) {
-    int idx[3], n = 0;
+    // the active constraints' rows, zero elsewhere; the inactive ones get an identity row in the Gram matrix, so
+    // their λ is 0 (fixed size throughout: GCC 12 misreads Eigen's bounded dynamic sizes under AVX-512)
+    Matrix3<S> A = Matrix3<S>::Zero();
     for (int k = 0; k < 3; ++k)
-      if (set & (1 << k)) idx[n++] = k;
-    Vector3<S> x = l;
-    bool ok = true;
-    if (n > 0) {
-      Eigen::Matrix<S, Eigen::Dynamic, 3, 0, 3, 3> A(n, 3);
-      for (int r = 0; r < n; ++r) A.row(r) = a.row(idx[r]);
-      const Eigen::Matrix<S, Eigen::Dynamic, 1, 0, 3, 1> lambda = (A * A.transpose()).ldlt().solve(-A * l);
-      ok = lambda.minCoeff() >= -eps;
-      x = l + A.transpose() * lambda;
-    }
+      if (set & (1 << k)) A.row(k) = a.row(k);
+    Matrix3<S> G = A * A.transpose();
+    for (int k = 0; k < 3; ++k)
+      if (!(set & (1 << k))) G(k, k) = S(1);
+    const Vector3<S> lambda = G.ldlt().solve(Vector3<S>(-A * l));
+    const bool ok = lambda.minCoeff() >= -eps;
+    const Vector3<S> x = l + A.transpose() * lambda;
     if (!ok || (a * x).minCoeff() < -eps) continue;
     const S d = (x - l).squaredNorm();
     if (d < best_d) best_d = d, best = x;

@@ -116,7 +116,7 @@ void jointRandom(const Joint<S>& j, Rng& rng, const Eigen::MatrixBase<L>& lo, co
     case JointType::General:
       for (int k = 0; k < j.nq; ++k) qj[k] = uniform(k, S(1));
       break;
-    case JointType::Spherical: detail::writeQuaternion<S>(detail::randomQuaternion<S>(rng), qj, 0); break;
+    case JointType::Spherical: detail::writeQuaternion<S>(randomQuaternion<S>(rng), qj, 0); break;
     case JointType::Planar:
       qj[0] = uniform(0, S(1));
       qj[1] = uniform(1, S(1));
@@ -124,7 +124,7 @@ void jointRandom(const Joint<S>& j, Rng& rng, const Eigen::MatrixBase<L>& lo, co
       break;
     case JointType::Free:
       for (int k = 0; k < 3; ++k) qj[k] = uniform(k, S(1));
-      detail::writeQuaternion<S>(detail::randomQuaternion<S>(rng), qj, 3);
+      detail::writeQuaternion<S>(randomQuaternion<S>(rng), qj, 3);
       break;
   }
 }

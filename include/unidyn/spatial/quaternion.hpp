@@ -35,6 +35,11 @@ Quaternion<S> quaternionExp(const Vector3<S>& w) {
   const Vector3<S> u = (sin(t / S(2)) / t) * w;
   return Quaternion<S>(cos(t / S(2)), u.x(), u.y(), u.z());
 }
+template <typename S>
+bool isFinite(S x) { using std::isfinite; return isfinite(x); }
+
+}  // namespace detail
+
 /// Uniformly distributed unit quaternion (Shoemake).
 template <typename S, typename Rng>
 Quaternion<S> randomQuaternion(Rng& rng) {
@@ -46,9 +51,5 @@ Quaternion<S> randomQuaternion(Rng& rng) {
   const S a = sqrt(S(1) - u1), b = sqrt(u1);
   return Quaternion<S>(b * cos(u3), a * sin(u2), a * cos(u2), b * sin(u3));
 }
-template <typename S>
-bool isFinite(S x) { using std::isfinite; return isfinite(x); }
-
-}  // namespace detail
 
 }  // namespace unidyn
