@@ -7,8 +7,9 @@
 namespace unidyn {
 
 namespace detail {
-/// Body i of the base-to-tip velocity pass that rnea, aba and forwardKinematics share: data.X_up[i] and the twist
-/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ.
+/// Body i of the base-to-tip velocity pass that rnea and aba share: data.X_up[i] and the twist
+/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ. (forwardKinematics still
+/// has its own loop: it also keeps X_J and X_world, so it forms X_up from X_J rather than by linkTransformInto.)
 template <typename S, typename Q, typename V>
 Motion<S> velocityStep(const Model<S>& model, Data<S>& data, Index i, const Eigen::MatrixBase<Q>& q,
                        const Eigen::MatrixBase<V>& v) {
