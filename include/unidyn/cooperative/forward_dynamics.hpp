@@ -21,6 +21,7 @@
 #include <string>
 
 #include "unidyn/algorithm/dynamics.hpp"
+#include "unidyn/cooperative/constraints.hpp"
 #include "unidyn/cooperative/grasp_inertia.hpp"
 
 namespace unidyn {
@@ -40,20 +41,7 @@ void graspKinematics(const CooperativeSystem<S>& sys, const Data<S>& data, Close
   ws.Vo = sys.grasp(0).placement.apply(f0.placement.apply(data.V[f0.body]));
 }
 
-// Per grasp the pose error ε_e = log(X_actual X_desired^{-1}) (grasp frame's coordinates; the desired pose is where
-// grasp 0's object puts the frame) and the twist error Ve − W_e Vo, into ws.pos_error and ws.vel_error.
-template <typename S>
-void graspErrorsFromKinematics(const CooperativeSystem<S>& sys, const Data<S>& data, ClosedChainWorkspace<S>& ws) {
-  const Model<S>& model = sys.robot();
-  for (Index e = 0; e < ws.m; ++e) {
-    const Frame<S>& fr = model.frame(sys.frames()[static_cast<size_t>(e)]);
-    const Transform<S> X_actual = fr.placement * ws.X_world[static_cast<size_t>(fr.body)];
-    const Transform<S> X_desired = sys.objectToGrasp(e) * ws.X_object;
-    ws.pos_error.template segment<6>(6 * e) = logSE3(Transform<S>(X_actual * X_desired.inverse()));
-    ws.vel_error.template segment<6>(6 * e) =
-        (fr.placement.apply(data.V[fr.body]) - sys.objectToGrasp(e).apply(ws.Vo)).data;
-  }
-}
+// graspErrorsFromKinematics (the per-grasp pose and twist errors of the Baumgarte terms): constraints.hpp.
 
 // fe from A fe = rhs: Cholesky, or the minimum-norm eigen solve where A is singular (settings.singular_tolerance).
 template <typename S>
