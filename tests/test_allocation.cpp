@@ -19,6 +19,8 @@ std::atomic<long> g_eigen_mallocs{0};
 #include <catch2/catch.hpp>
 
 #include "support/random_model.hpp"
+#include "unidyn/algorithm/cooperative.hpp"
+#include "unidyn/models/space_robot.hpp"
 
 // These replace the global allocation functions; pairing malloc with free inside them is the point.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -197,5 +199,32 @@ TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {
               reducedOperators(m, d, ws, q2, v);
             }) == 0);
     }
+  }
+}
+
+TEST_CASE("closed-chain calls do not allocate", "[allocation][cooperative]") {
+  for (BaseMode mode : {BaseMode::Fixed, BaseMode::Mobile, BaseMode::FreeFloating, BaseMode::Flexible}) {
+    test::RandomTree<S> r(1000 + static_cast<int>(mode));
+    models::SpaceRobotOptions o;
+    o.arms = 2;
+    o.base = mode;
+    o.gravity = Vector3<S>(0, 0, -9.81);
+    const Model<S> m = models::spaceRobot<S>(o);
+    const std::vector<Grasp<S>> grasps{{m.frameId("arm1_ee"), r.transform()}, {m.frameId("arm2_ee"), r.transform()}};
+    const RigidInertia<S> I = r.inertia(1, 10);
+    const CooperativeSystem<S> sys(m, RigidObject<S>{I.mass, I.com(), I.inertiaAboutCom()}, grasps);
+    Data<S> d(m);
+    ClosedChainWorkspace<S> ws(sys);
+    const VectorX<S> q = r.config(m), v = r.velocity(m), tau = r.velocity(m);
+    INFO("base mode " << toString(mode));
+    closedChainForwardDynamics(sys, d, ws, q, v, tau);
+    // the singular fallback's eigendecomposition may allocate (said in workspace.hpp); the regular path may not
+    REQUIRE_FALSE(ws.singular);
+    CHECK(allocations([&] { closedChainForwardDynamics(sys, d, ws, q, v, tau); }) == 0);
+    ws.settings.kp = 100;
+    ws.settings.kd = 20;
+    CHECK(allocations([&] { closedChainForwardDynamics(sys, d, ws, q, v, tau); }) == 0);
+    CHECK(allocations([&] { graspInverseInertia(sys, d, ws); }) == 0);
+    CHECK(allocations([&] { graspWrenchResponse(sys, d, ws, ws.fe); }) == 0);
   }
 }

@@ -24,6 +24,7 @@
 #include "unidyn/algorithm/passive.hpp"
 #include "unidyn/algorithm/dynamics.hpp"
 #include "unidyn/algorithm/reduced.hpp"
+#include "unidyn/algorithm/cooperative.hpp"
 
 #define UNIDYN_VERSION_MAJOR 0
 #define UNIDYN_VERSION_MINOR 1
