@@ -7,8 +7,9 @@
 # `unidyn bench` finds it (or beside `unidyn`, as in the build tree).
 find_package(nlohmann_json 3 REQUIRED)
 # main.cpp dispatches; each subcommand is one file exporting a cli::Subcommand (cli.hpp); state.cpp (the strict
-# state-file reader) and json_out.cpp (the JSON writer) serve eval and, later, sim
-add_executable(unidyn_cli main.cpp info.cpp eval.cpp state.cpp json_out.cpp bench.cpp)
+# state-file reader), scenario.cpp (the scenario-file reader) and json_out.cpp (the JSON writer) serve eval and,
+# later, sim
+add_executable(unidyn_cli main.cpp info.cpp eval.cpp state.cpp scenario.cpp json_out.cpp bench.cpp)
 set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
 target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)

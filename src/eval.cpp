@@ -2,8 +2,11 @@
 // quantities of one state — M, nle, forward and inverse dynamics, momentum, centre of mass, kinetic energy, the
 // reduced operators of the default partition (algorithm/reduced.hpp) and frame placements, Jacobians and
 // generalized Jacobians — as one JSON object.
+// `unidyn eval SCENARIO.json --state STATE.json [--frames A,B]`: the same for the scenario's robot (scenario.hpp: its
+// URDF, base mode, gravity, passive joints), and `closed_chain`: the closed-chain forward dynamics of the robot
+// holding the scenario's object (cooperative/forward_dynamics.hpp) in world axes.
 //
-// The state file is judged strictly (state.hpp); the output is written by json_out.hpp.
+// The state and scenario files are judged strictly (state.hpp, scenario.hpp); the output is written by json_out.hpp.
 
 #include <iostream>
 #include <optional>
@@ -14,6 +17,7 @@
 
 #include "cli.hpp"
 #include "json_out.hpp"
+#include "scenario.hpp"
 #include "state.hpp"
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/crba.hpp"
@@ -22,6 +26,7 @@
 #include "unidyn/algorithm/kinematics.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
+#include "unidyn/cooperative/forward_dynamics.hpp"
 #include "unidyn/model/partition.hpp"
 
 namespace unidyn::cli {
@@ -33,8 +38,10 @@ using Eigen::VectorXd;
 constexpr const char* kUsage =
     "usage: unidyn eval ROBOT.urdf --state STATE.json [--base MODE] [--gravity GX GY GZ] [--frames A,B,...]\n"
     "                   [--inertia keep|repair|reject]\n"
+    "       unidyn eval SCENARIO.json --state STATE.json [--frames A,B,...] [--inertia keep|repair|reject]\n"
     "\n"
-    "Load a URDF file, evaluate the dynamics at one state and print one JSON object:\n"
+    "Load a URDF file (or a scenario: a .json file, see below), evaluate the dynamics at one state and print one\n"
+    "JSON object:\n"
     "  nq, nv, base, gravity   the model evaluated (gravity in m/s^2, world coordinates)\n"
     "  M                       the generalized inertia, nv x nv, a list of rows\n"
     "  nle                     nonlinear effects C(q, v) v + g(q), nv\n"
@@ -57,6 +64,25 @@ constexpr const char* kUsage =
     "                          jacobian's active columns - its passive columns x disturbance_jacobian)\n"
     "M_reduced, disturbance_jacobian and each generalized_jacobian are null, with a warning, where the passive DoFs\n"
     "cannot be eliminated (Mp or the reduced inertia not positive definite at q).\n"
+    "\n"
+    "SCENARIO.json describes a robot holding a rigid object (keys robot: urdf, base, gravity, passive; object:\n"
+    "mass, com, inertia; grasps: frame, placement: position, rpy; see the README). The keys above are then those of\n"
+    "the scenario's robot alone (base, gravity and passive joints from the scenario; --base and --gravity are\n"
+    "errors), and one more:\n"
+    "  closed_chain            the closed-chain forward dynamics with the object held (the object's pose and twist\n"
+    "                          through grasp 0; tau, zero if the state has none, plus the scenario's spring-damper\n"
+    "                          laws; gravity on robot and object):\n"
+    "    qdd                     the robot's qdd, nv, v's order\n"
+    "    object_acceleration     [angular acceleration; classical acceleration of the object frame's origin],\n"
+    "                            world axes, 6\n"
+    "    grasp_wrenches          per grasp (scenario order) the wrench that robot frame exerts on the object,\n"
+    "                            world axes at the frame's origin, moment first: m lists of 6\n"
+    "    internal_wrench_basis   6(m-1) vectors of 6m numbers (grasp_wrenches' layout, concatenated) spanning\n"
+    "                            the wrenches whose resultant on the object is zero\n"
+    "    constraint_error        the largest grasp pose mismatch (m and rad): over the grasps, the distance and\n"
+    "                            angle between the object pose that grasp puts and the one grasp 0 puts\n"
+    "    condition               the condition estimate of the matrix solved for the grasp wrenches (null, with\n"
+    "                            a warning, if infinite); a singular grasp system is a warning\n"
     "\n"
     "STATE.json is one object with the keys q (nq numbers) and v (nv numbers), and optionally tau and qdd (nv\n"
     "each), in the order `unidyn info ROBOT.urdf --json` reports. With a 6-DoF base (free-floating, free-flying,\n"
@@ -83,6 +109,7 @@ constexpr const char* kUsage =
 
 struct EvalArgs {
   std::string urdf, state;
+  bool scenario = false;  // urdf is a scenario file
   BaseMode base = BaseMode::Fixed;
   Vector3<double> gravity = urdf::LoadOptions().gravity;
   std::vector<std::string> frames;
@@ -95,6 +122,12 @@ EvalArgs parseEvalArgs(const std::vector<std::string>& args) {
   for (const char* option : {"--state", "--base", "--gravity", "--frames", "--inertia"}) requireAtMostOnce(p, option);
   EvalArgs a;
   a.urdf = onePositional(p, "the URDF file");
+  a.scenario = isScenarioPath(a.urdf);
+  if (a.scenario)
+    for (const char* option : {"--base", "--gravity"})
+      if (p.occurrences.count(option))
+        throw UsageError(std::string("option '") + option + "' with a scenario: the scenario sets it (robot." +
+                         (option[2] == 'b' ? "base" : "gravity") + ")");
   const auto state = p.value("--state");
   if (!state) throw UsageError("missing --state STATE.json");
   if (state->empty()) throw UsageError("empty --state file name");
@@ -184,13 +217,99 @@ ReducedOutput evalReduced(const Model<double>& model, const VectorXd& q, const s
   return r;
 }
 
+// ---- the closed chain ------------------------------------------------------------------------------------
+
+/// A wrench in frame coordinates at the frame's origin, rotated to world axes (R: world from frame).
+Vector6<double> toWorldAxes(const Matrix3<double>& R, const Eigen::Ref<const Vector6<double>>& f) {
+  Vector6<double> w;
+  w << R * f.head<3>(), R * f.tail<3>();
+  return w.array() + 0.0;  // no -0 (the basis has many exact zeros)
+}
+
+/// A stacked 6m vector of grasp-frame wrenches as m lists of 6, world axes at each frame's origin.
+Json graspWrenchLists(const std::vector<Matrix3<double>>& R, const Eigen::Ref<const VectorXd>& fe,
+                      const std::string& key) {
+  Json a = Json::array();
+  for (size_t e = 0; e < R.size(); ++e)
+    a.push_back(numbers(toWorldAxes(R[e], fe.segment<6>(6 * static_cast<Index>(e))), key + "[" + std::to_string(e) + "]"));
+  return a;
+}
+
+/// The `closed_chain` key: closedChainForwardDynamics at the state, in world axes.
+Json evalClosedChain(const Scenario& scenario, const Model<double>& model, const State& s) {
+  std::optional<CooperativeSystem<double>> sys;
+  try {
+    sys.emplace(model, scenario.object, scenarioGrasps(scenario, model));
+  } catch (const ModelError& e) {  // names object.mass, grasps[e], ... as the scenario does
+    std::string msg = errorMessage(e);
+    const std::string prefix = "cooperative system: ";
+    if (msg.compare(0, prefix.size(), prefix) == 0) msg.erase(0, prefix.size());
+    throw std::runtime_error(scenario.path + ": " + msg);
+  }
+  const Index m = sys->grasps();
+  ClosedChainWorkspace<double> ws(*sys);
+  Data<double> data(model);
+  const VectorXd tau = s.tau ? *s.tau : VectorXd::Zero(model.nv());
+  closedChainForwardDynamics(*sys, data, ws, s.q, s.v, tau);
+  forwardKinematics(model, data, s.q, s.v);
+
+  // the object through grasp 0: its rotation R (world from object) and body twist
+  const Transform<double> X_o = sys->objectPlacement(data, 0);
+  const Matrix3<double> R = X_o.rotationMatrix();
+  const Motion<double> Vo = sys->objectTwist(data, 0);
+  Vector6<double> acc;
+  acc << R * ws.Vdot_o.angular(), R * (ws.Vdot_o.linear() + Vo.angular().cross(Vo.linear()));
+  // the grasp frames' rotations (world from frame), and the largest disagreement about the object's pose
+  std::vector<Matrix3<double>> R_frame;
+  double error = 0.0;
+  for (Index e = 0; e < m; ++e) {
+    R_frame.push_back(framePlacement(model, data, sys->frames()[static_cast<size_t>(e)]).rotationMatrix());
+    const Transform<double> X_e = sys->objectPlacement(data, e);
+    const double distance = (X_e.position() - X_o.position()).norm();
+    const double angle = Eigen::AngleAxisd(Matrix3<double>(X_e.rotationMatrix() * R.transpose())).angle();
+    error = std::max({error, distance, angle});
+  }
+  if (ws.singular)
+    std::cerr << "unidyn eval: warning: closed_chain: the grasp system is singular (rank " << ws.rank << " of "
+              << 6 * m << ", condition estimate " << formatNumber(ws.condition) << "): qdd and object_acceleration "
+              << "are unique, grasp_wrenches is the minimum-norm solution\n";
+  if (error > 1e-6)
+    std::cerr << "unidyn eval: warning: closed_chain: the state does not close the grasps (constraint_error "
+              << formatNumber(error) << "): the object is where grasp 0 puts it\n";
+  const bool finite_condition = std::isfinite(ws.condition);
+  if (!finite_condition) std::cerr << "unidyn eval: warning: closed_chain: condition is null (infinite)\n";
+
+  const MatrixXd& E = sys->internalWrenchBasis();
+  Json basis = Json::array();
+  for (Index k = 0; k < E.cols(); ++k) {
+    const std::string key = "closed_chain.internal_wrench_basis[" + std::to_string(k) + "]";
+    Json column = Json::array();
+    for (const Json& wrench : graspWrenchLists(R_frame, E.col(k), key))
+      for (const Json& x : wrench) column.push_back(x);
+    basis.push_back(std::move(column));
+  }
+  Json out;
+  out["qdd"] = numbers(ws.qdd, "closed_chain.qdd");
+  out["object_acceleration"] = numbers(acc, "closed_chain.object_acceleration");
+  out["grasp_wrenches"] = graspWrenchLists(R_frame, ws.fe, "closed_chain.grasp_wrenches");
+  out["internal_wrench_basis"] = std::move(basis);
+  out["constraint_error"] = number(error, "closed_chain.constraint_error");
+  out["condition"] = finite_condition ? number(ws.condition, "closed_chain.condition") : Json(nullptr);
+  return out;
+}
+
 int runEval(const std::vector<std::string>& argv) {
   const EvalArgs args = parseEvalArgs(argv);
-  const LoadedModel loaded = loadUrdf(args.urdf, args.base, args.gravity, args.inertia);
+  std::optional<Scenario> scenario;
+  if (args.scenario) scenario = readScenario(args.urdf);
+  const LoadedModel loaded =
+      scenario ? loadScenarioRobot(*scenario, args.inertia) : loadUrdf(args.urdf, args.base, args.gravity, args.inertia);
+  const std::string urdf_path = scenario ? scenario->urdf : args.urdf;
   const Model<double>& model = loaded.model;
+  if (scenario) scenarioGrasps(*scenario, model);  // a missing grasp frame before the state is read
   const std::vector<Index> frames = frameIds(model, args.frames);
   const State s = readState(args.state, model);
-  for (const std::string& w : loaded.report.warnings) std::cerr << "unidyn eval: warning: " << args.urdf << ": " << w << "\n";
+  for (const std::string& w : loaded.report.warnings) std::cerr << "unidyn eval: warning: " << urdf_path << ": " << w << "\n";
 
   Data<double> data(model);
   const MatrixXd M = crba(model, data, s.q);
@@ -236,6 +355,7 @@ int runEval(const std::vector<std::string>& argv) {
     frames_out[name] = std::move(f);
   }
   out["frames"] = std::move(frames_out);
+  if (scenario) out["closed_chain"] = evalClosedChain(*scenario, model, s);
 
   writeJson(std::cout, out, 0);
   std::cout << "\n";

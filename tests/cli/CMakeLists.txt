@@ -7,6 +7,10 @@
 #                          the output against the library called in the test process and against invariants
 #                          (M symmetric positive definite, M qdd + nle = tau, T = v^T M v / 2, momentum, Jacobians
 #                          by finite differences of eval's own placements)
+#   eval_scenario          `eval SCENARIO.json`: models/space_robot_2arms_scenario.json on its closed state (keys,
+#                          constraint_error ~ 0, closed_chain against the library, the object's Newton-Euler
+#                          equation in world axes from the printed numbers, zero-resultant internal wrenches), a
+#                          fixed-base variant with gravity, and every scenario error naming its key
 #   bench                  `bench`: its JSON rows and table on built-in models (shape, zero allocations per call,
 #                          ratios when built with Pinocchio), and every command-line error; times are not checked
 #   portable_tool          the installed `unidyn` has no AVX instruction; the benchmark executables have them
@@ -30,6 +34,14 @@ target_compile_definitions(test_eval PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cl
                                              UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_eval unidyn_cli)
 add_test(NAME eval COMMAND test_eval)
+
+add_executable(test_eval_scenario test_eval_scenario.cpp)
+target_link_libraries(test_eval_scenario PRIVATE unidyn::unidyn unidyn::urdf unidyn_catch_main unidyn_dev_flags
+                                                 nlohmann_json::nlohmann_json)
+target_compile_definitions(test_eval_scenario PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>"
+                                                      UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_eval_scenario unidyn_cli)
+add_test(NAME eval_scenario COMMAND test_eval_scenario)
 
 # example-robot-data, as shipped in the pin wheel's prefix
 set(_unidyn_cli_robots "${UNIDYN_PINOCCHIO_PREFIX}/share/example-robot-data/robots")
