@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <memory>
+#include <string>
 #include <tuple>
 
 #include <Eigen/LU>
@@ -37,7 +38,8 @@ RigidInertia<double> scaled(const RigidInertia<double>& I, double L) {
   return RigidInertia<double>::fromMassComInertia(I.mass, Vector3<double>(L * I.com()),
                                                   Matrix3<double>(L * L * I.inertiaAboutCom()));
 }
-Model<double> scaledModel(const Model<double>& m, double L) {
+// spring: a joint made passive, spring–damper (K = 50, D = 0.5), if not empty.
+Model<double> scaledModel(const Model<double>& m, double L, const std::string& spring = "") {
   ModelBuilder<double> b;
   b.setBase(m.bodyName(0), scaled(m.inertia(0), L), m.baseMode(), Joint<double>::planar(), m.jointName(0));
   for (Index i = 1; i < m.bodies(); ++i) {
@@ -51,6 +53,7 @@ Model<double> scaledModel(const Model<double>& m, double L) {
     b.addFrame(m.frame(f).name, m.bodyName(m.frame(f).body), scaled(m.frame(f).placement, L), ee);
   }
   b.setGravity(Vector3<double>(L * m.gravity()));
+  if (!spring.empty()) b.setForceLaw(spring, ForceLaw::SpringDamper, 50.0, 0.5);
   return b.build();
 }
 // Wrenches stacked 6 a grasp: moments × kn, forces × kf.
@@ -77,6 +80,16 @@ struct SpaceSystem {
     o.base = mode;
     o.gravity = g;
     model = models::spaceRobot<double>(o);
+    q = rt.config(model);
+    v = 0.3 * rt.velocity(model);
+    build();
+  }
+  // the same robot with one arm joint passive (spring–damper), closed at a new random q
+  SpaceSystem(test::RandomTree<double>& rt, BaseMode mode, const std::string& spring) {
+    models::SpaceRobotOptions o;
+    o.arms = 2;
+    o.base = mode;
+    model = scaledModel(models::spaceRobot<double>(o), 1.0, spring);
     q = rt.config(model);
     v = 0.3 * rt.velocity(model);
     build();
@@ -263,6 +276,34 @@ TEST_CASE("inverse then forward on closed random trees where the grasps leave th
   WARN("closed random trees: consistent " << consistent << ", inconsistent " << inconsistent);
 }
 
+TEST_CASE("inverse then forward with a passive elastic arm joint: its spring-damper law is part of τp") {
+  test::RandomTree<double> rt(39);
+  for (const BaseMode mode : {BaseMode::FreeFloating, BaseMode::Fixed}) {
+    CAPTURE(toString(mode));
+    SpaceSystem ss(rt, mode, "arm1_joint4");
+    const CooperativeSystem<double>& sys = *ss.sys;
+    Data<double> data(ss.model);
+    CooperativeInverseWorkspace<double> ws(sys);
+    REQUIRE(ws.np == ss.model.baseDofs() + 1);  // the base and arm1_joint4
+    REQUIRE(ws.na == 13);                        // J: 12 × 13, one redundant DoF
+    const Motion<double> Vdot_o(rt.vec(), rt.vec());
+    const VectorX<double> f_int = randomInternal(rt, sys, 30.0);
+    cooperativeInverseDynamics(sys, data, ws, ss.q, ss.v, Vdot_o, f_int, VectorX<double>::Zero(ws.np));
+    CHECK(ws.consistent);
+    // the joint's law: τ = −D q̇ − K (q − q₀), q₀ = 0
+    const Index dof = ss.model.vIndex(ss.model.jointId("arm1_joint4"));
+    const Index qi = ss.model.qIndex(ss.model.jointId("arm1_joint4"));
+    CHECK(std::abs(ws.tau_p[ws.np - 1] - (-0.5 * ss.v[dof] - 50.0 * ss.q[qi])) < 1e-12);
+    ClosedChainWorkspace<double> cws(sys);
+    closedChainForwardDynamics(sys, data, cws, ss.q, ss.v, ws.tau_cmd);
+    CHECK(relErr(cws.Vdot_o.data, Vdot_o.data) < 1e-9);
+    CHECK(relErr(cws.qdd, ws.qdd) < 1e-9);
+    VectorX<double> load(12), internal(12);
+    splitGraspWrenches(sys, ws, cws.fe, load, internal);
+    CHECK(maxAbs(VectorX<double>(internal - f_int)) < 1e-9 * std::max(1.0, maxAbs(cws.fe)));
+  }
+}
+
 TEST_CASE("an internal wrench changes T but not the motion") {
   test::RandomTree<double> rt(34);
   for (const BaseMode mode : {BaseMode::FreeFloating, BaseMode::Fixed}) {
@@ -415,6 +456,10 @@ TEST_CASE("projection onto the constraint manifold: Gauss-Newton on the loop clo
     VectorX<double> u = rt.velocity(model);
     projectVelocity(sys, data, cw, q, u);
     const VectorX<double> Mu = cw.M * u;
+    // the impulse is internal: for a 6-DoF base the first rows of M v, the momentum of robot and object about the
+    // base (base coordinates), are kept
+    if (model.baseDofs() == 6)
+      CHECK(relErr(Vector6<double>((cw.M * v).head<6>()), Vector6<double>((cw.M * v_before).head<6>())) < 1e-9);
     CHECK(std::abs((v_before - v).dot(Mu)) < 1e-9 * std::max(1.0, v_before.norm() * Mu.norm()));
   }
   // too few iterations: the status says so, no exception
