@@ -191,8 +191,8 @@ TEST_CASE("forward then inverse gives back the command, fe and q̈: random trees
         if (!cws.singular) CHECK(ws.consistent);
         CHECK(relErr(ws.fe, cws.fe) < 1e-9);
         CHECK(relErr(ws.qdd, cws.qdd) < 1e-9);
-        CHECK(relErr(ws.T, activePart(P, tau)) < 1e-8);
-        CHECK(relErr(ws.tau_cmd, tau) < 1e-8);
+        CHECK(relErr(ws.T, activePart(P, tau)) < 1e-9);
+        CHECK(relErr(ws.tau_cmd, tau) < 1e-9);
         // T̂ = T − Map^T Mp^{-1} τp
         if (ws.np > 0)
           CHECK(relErr(ws.T_hat, VectorX<double>(ws.T - ws.reduced.Map.transpose() *
@@ -269,7 +269,7 @@ TEST_CASE("inverse then forward on closed random trees where the grasps leave th
       if (!cws.singular) {
         VectorX<double> load(12), internal(12);
         splitGraspWrenches(*rs.sys, ws, cws.fe, load, internal);
-        CHECK(maxAbs(VectorX<double>(internal - f_int)) < 1e-8 * std::max(1.0, maxAbs(cws.fe)));
+        CHECK(maxAbs(VectorX<double>(internal - f_int)) < 1e-9 * std::max(1.0, maxAbs(cws.fe)));
       }
     }
   CHECK(consistent > 0);
@@ -301,6 +301,36 @@ TEST_CASE("inverse then forward with a passive elastic arm joint: its spring-dam
     VectorX<double> load(12), internal(12);
     splitGraspWrenches(sys, ws, cws.fe, load, internal);
     CHECK(maxAbs(VectorX<double>(internal - f_int)) < 1e-9 * std::max(1.0, maxAbs(cws.fe)));
+  }
+}
+
+TEST_CASE("one grasp: the open chain carrying the object; no internal wrench exists") {
+  test::RandomTree<double> rt(40);
+  for (const BaseMode mode : {BaseMode::FreeFloating, BaseMode::Fixed}) {
+    CAPTURE(toString(mode));
+    models::SpaceRobotOptions o;
+    o.base = mode;
+    const Model<double> model = models::spaceRobot<double>(o);
+    const CooperativeSystem<double> sys(model, RigidObject<double>{5.0, Vector3<double>(0, 0, 0.05), Matrix3<double>::Identity() * 0.1},
+                                        {{model.frameId("arm1_ee"), Transform<double>::translation(Vector3<double>(0, 0, 0.1))}});
+    const VectorX<double> q = rt.config(model), v = 0.3 * rt.velocity(model);
+    Data<double> data(model);
+    CooperativeInverseWorkspace<double> ws(sys);
+    const Motion<double> Vdot_o(rt.vec(), rt.vec());
+    cooperativeInverseDynamics(sys, data, ws, q, v, Vdot_o, VectorX<double>::Zero(6), VectorX<double>::Zero(ws.np));
+    CHECK(ws.consistent);
+    CHECK(relErr(ws.fe, VectorX<double>(sys.objectToGrasp(0).applyForce(Force<double>(ws.fo)).data)) < 1e-12);
+    ClosedChainWorkspace<double> cws(sys);
+    closedChainForwardDynamics(sys, data, cws, q, v, ws.tau_cmd);
+    CHECK(relErr(cws.Vdot_o.data, Vdot_o.data) < 1e-9);
+    CHECK(relErr(cws.qdd, ws.qdd) < 1e-9);
+    CHECK_THROWS_WITH(cooperativeInverseDynamics(sys, data, ws, q, v, Vdot_o, VectorX<double>::Ones(6),
+                                                 VectorX<double>::Zero(ws.np)),
+                      Catch::Contains("not an internal wrench"));
+    GraspConstraintWorkspace<double> cw(sys);
+    VectorX<double> qp = q;
+    CHECK(projectConfiguration(sys, data, cw, qp).converged);
+    CHECK(qp == q);
   }
 }
 
