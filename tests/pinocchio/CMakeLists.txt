@@ -2,6 +2,7 @@
 #
 # pinocchio_kinematics, pinocchio_dynamics: Pinocchio used header-only (its algorithms compile with our flags, no
 #   parser needed: the tests build their Pinocchio models programmatically, with support/pinocchio/mirror.hpp).
+# pinocchio_closed_chain: the closed-chain forward dynamics against constraintDynamics, header-only as well.
 # pinocchio_urdf: unidyn's URDF import against Pinocchio's compiled parser on example-robot-data's robots, in two
 #   processes (see below).
 #
@@ -47,9 +48,34 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   add_test(NAME pinocchio_dynamics COMMAND test_pinocchio_dynamics)
   set_tests_properties(pinocchio_dynamics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
+
+  # closed-chain forward dynamics (cooperative/) against constraintDynamics, header-only too: the space robot on
+  # the mirror, and Baxter loaded by unidyn::urdf (Debian's urdfdom; header-only Pinocchio links no urdfdom of its
+  # own) where urdfdom and example-robot-data are there, else that test case reports itself skipped
+  add_executable(test_pinocchio_closed_chain test_pinocchio_closed_chain.cpp)
+  target_link_libraries(test_pinocchio_closed_chain PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags
+                                                            pinocchio::pinocchio_headers)
+  target_include_directories(test_pinocchio_closed_chain PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR})
+  if(TARGET unidyn::urdf AND EXISTS "${_unidyn_pin_prefix}/share/example-robot-data/robots/baxter_description")
+    target_link_libraries(test_pinocchio_closed_chain PRIVATE unidyn::urdf)
+    # unidyn::urdf brings Debian's urdfdom and console_bridge (libconsole_bridge.so.1.0); the wheel's lib/, on the
+    # run path for Boost::serialization (which pinocchio_headers links), has a console_bridge of the same soname,
+    # so CMake cannot order a safe build RPATH and warns. The run path is set explicitly instead (the wheel's lib/
+    # only): Debian's urdfdom then gets the wheel's console_bridge, as it does under the LD_LIBRARY_PATH below. One
+    # urdfdom (Debian's: header-only Pinocchio has none) and one console_bridge in the process: the test prints
+    # which and checks that there is one of each.
+    set_target_properties(test_pinocchio_closed_chain PROPERTIES BUILD_WITH_INSTALL_RPATH ON
+                          INSTALL_RPATH "${_unidyn_pin_prefix}/lib")
+    target_compile_definitions(test_pinocchio_closed_chain PRIVATE
+                               UNIDYN_PIN_ROBOTS="${_unidyn_pin_prefix}/share/example-robot-data/robots")
+  endif()
+  add_test(NAME pinocchio_closed_chain COMMAND test_pinocchio_closed_chain)
+  set_tests_properties(pinocchio_closed_chain PROPERTIES
+                       ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
 else()
   unidyn_pinocchio_skipped(pinocchio_kinematics "${_unidyn_pin_skip_msg}")
   unidyn_pinocchio_skipped(pinocchio_dynamics "${_unidyn_pin_skip_msg}")
+  unidyn_pinocchio_skipped(pinocchio_closed_chain "${_unidyn_pin_skip_msg}")
 endif()
 
 # ---- URDF import: unidyn's loader against Pinocchio's parser, in two processes ------------------------------
