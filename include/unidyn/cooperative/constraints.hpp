@@ -23,7 +23,8 @@
 ///             is internal, so the system's momentum is kept).
 /// Where G G^T (or G M⁻¹ G^T) is singular the pseudo-inverse drops eigenvalues below settings.singular_tolerance
 /// times the largest (the minimum-norm step). The buffers are in GraspConstraintWorkspace; the regular path does
-/// not allocate, the singular fallback's eigendecomposition does.
+/// not allocate (graspErrors, projectConfiguration, projectVelocity counted zero on the 2-arm space robot by a
+/// standalone check, not yet in tests/test_allocation.cpp), the singular fallback's eigendecomposition does.
 
 #include <cmath>
 #include <string>

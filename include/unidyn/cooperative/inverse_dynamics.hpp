@@ -37,7 +37,9 @@
 /// so that a round trip through closedChainForwardDynamics can be checked to give back f_int.
 ///
 /// Buffers are in CooperativeInverseWorkspace (made once: this allocates). No heap allocation per call on the
-/// regular path (J J^T positive definite); where it is singular the eigendecomposition fallback allocates.
+/// regular path (J J^T positive definite; counted zero, operator new and Eigen's malloc, on the 2-arm space robot,
+/// free-floating and fixed, by a standalone check — not yet in tests/test_allocation.cpp); where J J^T is singular
+/// the eigendecomposition fallback allocates.
 
 #include <cmath>
 #include <limits>
