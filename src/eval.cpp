@@ -76,7 +76,8 @@ constexpr const char* kUsage =
     "    object_acceleration     [angular acceleration; classical acceleration of the object frame's origin],\n"
     "                            world axes, 6\n"
     "    grasp_wrenches          per grasp (scenario order) the wrench that robot frame exerts on the object,\n"
-    "                            world axes at the frame's origin, moment first: m lists of 6\n"
+    "                            world axes at the frame's origin, moment first: m lists of 6 (where the state\n"
+    "                            is not closed: at the grasp frame as the object through grasp 0 carries it)\n"
     "    internal_wrench_basis   6(m-1) vectors of 6m numbers (grasp_wrenches' layout, concatenated) spanning\n"
     "                            the wrenches whose resultant on the object is zero\n"
     "    constraint_error        the largest grasp pose mismatch (m and rad): over the grasps, the distance and\n"
@@ -259,11 +260,13 @@ Json evalClosedChain(const Scenario& scenario, const Model<double>& model, const
   const Motion<double> Vo = sys->objectTwist(data, 0);
   Vector6<double> acc;
   acc << R * ws.Vdot_o.angular(), R * (ws.Vdot_o.linear() + Vo.angular().cross(Vo.linear()));
-  // the grasp frames' rotations (world from frame), and the largest disagreement about the object's pose
+  // the grasp frames' rotations (world from frame) as the object carries them (object pose · placement⁻¹: the robot
+  // frames' own in a closed state; in an open one the wrenches act there, where the object equation has them), and
+  // the largest disagreement about the object's pose
   std::vector<Matrix3<double>> R_frame;
   double error = 0.0;
   for (Index e = 0; e < m; ++e) {
-    R_frame.push_back(framePlacement(model, data, sys->frames()[static_cast<size_t>(e)]).rotationMatrix());
+    R_frame.push_back(Transform<double>(sys->objectToGrasp(e) * X_o).rotationMatrix());
     const Transform<double> X_e = sys->objectPlacement(data, e);
     const double distance = (X_e.position() - X_o.position()).norm();
     const double angle = Eigen::AngleAxisd(Matrix3<double>(X_e.rotationMatrix() * R.transpose())).angle();

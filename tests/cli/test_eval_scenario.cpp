@@ -82,7 +82,8 @@ json evalScenario(const std::string& scenario, const std::string& state, const s
 }
 
 /// The object's Newton–Euler equation in world axes and the internal wrenches' zero resultant, from eval's printed
-/// numbers (frames arm1_ee, arm2_ee with placements and Jacobians), the state's v and the scenario file.
+/// numbers (grasp 0's frame placement and Jacobian), the state's v and the scenario file; in a closed state also
+/// that each grasp frame sits where the object carries it.
 void checkObjectEquation(const json& out, const json& scenario, const VectorXd& v, const Vector3d& gravity) {
   const Index nv = out.at("nv").get<Index>();
   const json& cc = out.at("closed_chain");
@@ -108,9 +109,18 @@ void checkObjectEquation(const json& out, const json& scenario, const VectorXd& 
   const Vector3d wd = acc.head<3>(), a_o = acc.tail<3>();
   const Vector3d a_c = a_o + wd.cross(rc) + w.cross(w.cross(rc));
 
+  // where grasp e's wrench acts: its frame's origin as the object carries it (object pose · placement_e⁻¹), the
+  // robot frame's own origin in a closed state
   const auto framePosition = [&](size_t e) {
-    return Vector3d(vec(out.at("frames").at(grasps[e].at("frame").get<std::string>()).at("position")));
+    const Matrix3d R_pe = unidyn::urdf::rpyToRotation(Vector3d(vec(grasps[e].at("placement").at("rpy"))));
+    const Vector3d p_pe = vec(grasps[e].at("placement").at("position"));
+    return Vector3d(p_o - R * R_pe.transpose() * p_pe);
   };
+  if (cc.at("constraint_error").get<double>() <= 1e-12)
+    for (size_t e = 0; e < m; ++e) {
+      const Vector3d p_e = vec(out.at("frames").at(grasps[e].at("frame").get<std::string>()).at("position"));
+      CHECK((p_e - framePosition(e)).norm() <= 1e-12);
+    }
   Vector3d F = mass * gravity, N = Vector3d::Zero();
   REQUIRE(cc.at("grasp_wrenches").size() == m);
   double scale = 1.0;
@@ -147,7 +157,7 @@ void checkObjectEquation(const json& out, const json& scenario, const VectorXd& 
     CHECK(f.cwiseAbs().maxCoeff() <= 1e-12 * s);
     CHECK(n.cwiseAbs().maxCoeff() <= 1e-12 * s);
   }
-  CHECK(Eigen::FullPivLU<MatrixXd>(B).rank() == B.cols());  // a basis: independent
+  if (B.cols() > 0) CHECK(Eigen::FullPivLU<MatrixXd>(B).rank() == B.cols());  // a basis: independent
 }
 
 /// The closed_chain keys against closedChainForwardDynamics called here on the model the scenario describes.
@@ -260,6 +270,29 @@ TEST_CASE("eval scenario: fixed base, gravity, an off-centre object, an open sta
   CHECK(err > 0.9e-3);
   CHECK(err < 1.1e-3);
   checkObjectEquation(out, scenario, v, Vector3d(0, 0, -9.81));
+}
+
+TEST_CASE("eval scenario: one grasp, and a redundant (singular) second grasp on the same body", "[eval][scenario]") {
+  // arm1 alone holds the object; then arm1_link7, the body arm1_ee is on, grasps it too: the grasp system is
+  // singular (its 12 rows have rank 6), with a warning, and the motion is the one-grasp motion
+  json one = goodScenario();
+  one["grasps"].erase(1);
+  json two = goodScenario();
+  two["grasps"][1] = {{"frame", "arm1_link7"}, {"placement", {{"position", {0.0, 0.0, 0.2}}, {"rpy", {0.0, 0.0, 0.0}}}}};
+  const TempDir tmp;
+  Run r1, r2;
+  const json out1 = evalScenario(tmp.file("one.json", one.dump()), kState, "arm1_ee", &r1);
+  const json out2 = evalScenario(tmp.file("two.json", two.dump()), kState, "arm1_ee,arm1_link7", &r2);
+  CHECK(r1.err.empty());
+  CHECK(out1.at("closed_chain").at("grasp_wrenches").size() == 1);
+  CHECK(out1.at("closed_chain").at("internal_wrench_basis") == json::array());
+  CHECK_THAT(r2.err, StartsWith("unidyn eval: warning: closed_chain: the grasp system is singular (rank 6 of 12"));
+  const json &c1 = out1.at("closed_chain"), &c2 = out2.at("closed_chain");
+  CHECK(c2.at("constraint_error").get<double>() <= 1e-12);
+  CHECK(relErr(vec(c2.at("qdd")), vec(c1.at("qdd"))) <= 1e-8);
+  CHECK(relErr(vec(c2.at("object_acceleration")), vec(c1.at("object_acceleration"))) <= 1e-8);
+  checkObjectEquation(out1, one, vec(readJson(kState).at("v")), Vector3d::Zero());
+  checkObjectEquation(out2, two, vec(readJson(kState).at("v")), Vector3d::Zero());
 }
 
 TEST_CASE("eval scenario: the URDF is found relative to the scenario file", "[eval][scenario]") {
