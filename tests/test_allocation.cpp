@@ -226,5 +226,18 @@ TEST_CASE("closed-chain calls do not allocate", "[allocation][cooperative]") {
     CHECK(allocations([&] { closedChainForwardDynamics(sys, d, ws, q, v, tau); }) == 0);
     CHECK(allocations([&] { graspInverseInertia(sys, d, ws); }) == 0);
     CHECK(allocations([&] { graspWrenchResponse(sys, d, ws, ws.fe); }) == 0);
+    // cooperative inverse dynamics and the constraint projections (regular paths)
+    CooperativeInverseWorkspace<S> iw(sys);
+    const VectorX<S> f_int = sys.internalWrenchBasis() * VectorX<S>::Ones(6);
+    const VectorX<S> tau_p = VectorX<S>::Zero(iw.np);
+    const Motion<S> Vdot_o = r.motion();
+    cooperativeInverseDynamics(sys, d, iw, q, v, Vdot_o, f_int, tau_p);
+    REQUIRE_FALSE(iw.singular);
+    CHECK(allocations([&] { cooperativeInverseDynamics(sys, d, iw, q, v, Vdot_o, f_int, tau_p); }) == 0);
+    GraspConstraintWorkspace<S> cw(sys);
+    VectorX<S> q_proj = q, v_proj = v;
+    CHECK(allocations([&] { graspErrors(sys, d, cw, q, v); }) == 0);
+    CHECK(allocations([&] { (void)projectConfiguration(sys, d, cw, q_proj); }) == 0);
+    CHECK(allocations([&] { projectVelocity(sys, d, cw, q_proj, v_proj); }) == 0);
   }
 }

@@ -455,3 +455,46 @@ TEST_CASE("notes erratum 7: the free-floating closed chain tends to the fixed-ba
     previous = err;
   }
 }
+
+TEST_CASE("passive elastic and free joints (flexible and underactuated arms) in the closed chain; G = M^{-1} J^T") {
+  ModelBuilder<double> b;
+  b.setBase("base", RigidInertia<double>::fromMassComInertia(40, Vector3<double>::Zero(), 5 * Matrix3<double>::Identity()),
+            BaseMode::FreeFloating);
+  const Vector3<double> axes[] = {Vector3<double>::UnitZ(), Vector3<double>::UnitY(), Vector3<double>::UnitX()};
+  for (int arm = 0; arm < 2; ++arm) {
+    std::string parent = "base";
+    for (int k = 0; k < 7; ++k) {
+      const std::string name = "a" + std::to_string(arm) + "l" + std::to_string(k);
+      b.addBody(name, parent, name + "j", Joint<double>::revolute(axes[k % 3]),
+                Transform<double>::translation(k == 0 ? Vector3<double>(0, arm ? -0.5 : 0.5, 0) : Vector3<double>(0.03, 0.02, 0.3)),
+                RigidInertia<double>::fromMassComInertia(2, Vector3<double>(0.01, 0, 0.15), Vector3<double>(0.02, 0.021, 0.005).asDiagonal()));
+      parent = name;
+    }
+    b.addFrame("ee" + std::to_string(arm), parent, Transform<double>::translation(Vector3<double>(0, 0, 0.1)), true);
+  }
+  b.setForceLaw("a0l3j", ForceLaw::SpringDamper, 50.0, 0.5);  // a flexible link: an elastic passive joint
+  b.setForceLaw("a1l5j", ForceLaw::Free);                      // an underactuated arm: a free passive joint
+  b.setGravity(Vector3<double>(0, 0, -9.81));
+  const Model<double> model = b.build();
+  const CooperativeSystem<double> sys(model, RigidObject<double>{3, Vector3<double>(0.02, 0, 0), 0.1 * Matrix3<double>::Identity()},
+                                      {{model.frameId("ee0"), Transform<double>::translation(Vector3<double>(0, 0, 0.05))},
+                                       {model.frameId("ee1"), Transform<double>()}});
+  test::RandomTree<double> rt(29);
+  Data<double> data(model), d2(model);
+  ClosedChainWorkspace<double> ws(sys);
+  for (int trial = 0; trial < 3; ++trial) {
+    const VectorX<double> q = rt.config(model), v = rt.velocity(model), tau = 5 * rt.velocity(model);
+    closedChainForwardDynamics(sys, data, ws, q, v, tau);
+    REQUIRE_FALSE(ws.singular);
+    const auto ref = reference::closedChainKkt(sys, q, v, tau);
+    CHECK(relErr(ws.qdd, ref.qdd) < 1e-9);
+    CHECK(relErr(ws.fe, ref.fe) < 1e-9);
+    // G from the H sweep against the dense M^{-1} J^T, and the one-sweep response against G fe
+    const MatrixX<double> M = crba(model, d2, q);
+    forwardKinematics(model, d2, q);
+    const MatrixX<double> MinvJt = M.llt().solve(graspJacobian(sys, d2).transpose());
+    CHECK(relErr(ws.G, MinvJt) < 1e-9);
+    const VectorX<double> G_fe = ws.G * ws.fe;
+    CHECK(relErr(VectorX<double>(-graspWrenchResponse(sys, data, ws, ws.fe)), G_fe) < 1e-9);
+  }
+}

@@ -9,7 +9,7 @@
 ///      which is Eq. 49's (Mo + W^T H^{-1} W) V̇o = W^T H^{-1} V̇e_open − bo solved for fe instead, so that H may be
 ///      singular (an arm at a singularity, a planar arm with a 6D grasp): A = H + W Mo^{-1} W^T keeps its rank
 ///      wherever the grasps do;
-///   4. V̇o = Mo^{-1}(W^T fe − bo), q̈ = q̈_open − M^{-1} J^T fe (graspWrenchResponse).
+///   4. V̇o = Mo^{-1}(W^T fe − bo), q̈ = q̈_open − G fe (G = M^{-1} J^T from step 2's sweep).
 /// Gravity acts on robot and object alike; V̇e_open are true accelerations (aba's are offset by −g, and the offset is
 /// removed per grasp rather than kept: it cancels from the constraint only where the loops are closed, and a
 /// simulator's state drifts off them), and gravity is in the object's bias, bo = Vo ×* Mo Vo − Mo (0, g_o).
@@ -127,7 +127,7 @@ const VectorX<S>& closedChainForwardDynamics(const CooperativeSystem<S>& sys, Da
   Vector6<S> fo;
   fo.noalias() = sys.graspMatrix().transpose() * ws.fe;
   ws.Vdot_o = Motion<S>(Vector6<S>(sys.objectInertiaInverse() * (fo - bo)));
-  graspWrenchResponse(sys, data, ws, ws.fe);
+  ws.dqdd.noalias() = -ws.G * ws.fe;  // −M^{-1} J^T fe: the object pushes −fe on the robot
   ws.qdd = ws.qdd_open + ws.dqdd;
   return ws.qdd;
 }

@@ -3,8 +3,10 @@
 /// the matrix inversion lemma this is the paper's J M^{-1} J^T + Jb Mp^{-1} Jb^T, Eq. 48 and notes erratum 4), by
 /// the articulated-body recursion: the six unit wrenches of one grasp, applied to the robot at its frame, are
 /// carried tip to base through the articulated inertias of the last aba pass (velocity terms and τ zero), and the
-/// accelerations they cause are carried base to tip over the bodies that support a grasp. O(m · (depth + support))
-/// 6 × 6 steps, no dense inverse, no heap allocation. Also the response of q̈ to given grasp wrenches (one sweep).
+/// accelerations they cause are carried base to tip. The same sweep gives G = M^{-1} J^T (each DoF's response to
+/// the unit wrenches), so the closed chain's q̈ = q̈_open − G fe costs no further sweep. O(m · n) 6 × 6 steps, no
+/// dense inverse, no heap allocation. Also the response of q̈ to given grasp wrenches by one sweep
+/// (graspWrenchResponse), which needs no G.
 ///
 /// Both read data.X_up, data.U, data.Dinv from an aba (or forwardDynamics) at the configuration wanted.
 
@@ -34,11 +36,11 @@ void motionColumns(const Transform<S>& X, const Matrix6<S>& M, Matrix6<S>& out) 
 
 }  // namespace detail
 
-/// H (6m × 6m, grasp-frame coordinates) into ws.H. After aba/forwardDynamics at q.
+/// H (6m × 6m, grasp-frame coordinates) into ws.H and G = M^{-1} J^T (nv × 6m) into ws.G. After
+/// aba/forwardDynamics at q.
 template <typename S>
 const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Data<S>& data, ClosedChainWorkspace<S>& ws) {
   const Model<S>& model = sys.robot();
-  const auto& support = sys.supportBodies();
   for (Index e = 0; e < ws.m; ++e) {
     const Frame<S>& fr = model.frame(sys.frames()[static_cast<size_t>(e)]);
     // tip to base along the grasp's path: p' = −X_f^T (the unit wrenches on the robot, body coordinates; aba's
@@ -48,41 +50,54 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
       const Joint<S>& j = model.joint(i);
       const int d = j.nv;
       Matrix6<S>& ut = ws.Ut[static_cast<size_t>(i)];
+      const Index p = model.parent(i);
+      ws.on_path[static_cast<size_t>(i)] = e;
       if (d == 1) {
         ut.row(0).noalias() = -j.Phi.col(0).transpose() * pa;
+        if (p < 0) break;
         pa.noalias() += (data.U[i].col(0) * data.Dinv[i](0, 0)) * ut.row(0);
+      } else if (d == 6) {  // fixed size: a free base, the common root
+        ut.noalias() = -j.Phi.template leftCols<6>().transpose() * pa;
+        if (p < 0) break;
+        pa.noalias() += data.U[i] * (data.Dinv[i] * ut);
       } else if (d > 0) {
         ut.topRows(d).noalias() = -j.Phi.leftCols(d).transpose() * pa;
+        if (p < 0) break;
         pa.noalias() += data.U[i].leftCols(d) * (data.Dinv[i].topLeftCorner(d, d) * ut.topRows(d));
       }
-      ws.on_path[static_cast<size_t>(i)] = e;
-      const Index p = model.parent(i);
-      if (p >= 0) {
-        Matrix6<S> carried;
-        detail::forceColumnsBack(data.X_up[i], pa, carried);
-        pa = carried;
-      }
+      if (p < 0) break;
+      Matrix6<S> carried;
+      detail::forceColumnsBack(data.X_up[i], pa, carried);
+      pa = carried;
     }
-    // base to tip over the support: a' = X_up a'_λ, q̈' = D^{-1}(u' − U^T a'), a' += Φ q̈' (u' = 0 off the path)
-    for (const Index i : support) {
+    // base to tip: a' = X_up a'_λ, q̈' = D^{-1}(u' − U^T a'), a' += Φ q̈' (u' = 0 off the path); q̈' is G's rows
+    for (Index i = 0; i < model.bodies(); ++i) {
       const Joint<S>& j = model.joint(i);
       const int d = j.nv;
       const Index p = model.parent(i);
       Matrix6<S>& acc = ws.Acc[static_cast<size_t>(i)];
-      if (p < 0)
-        acc.setZero();
-      else
-        detail::motionColumns(data.X_up[i], ws.Acc[static_cast<size_t>(p)], acc);
       const bool on = ws.on_path[static_cast<size_t>(i)] == e;
+      if (p < 0) {  // the root: no acceleration from a parent, q̈' = D^{-1} u'
+        acc.setZero();
+        if (d > 0) {
+          auto qdd = ws.G.block(model.vIndex(i), 6 * e, d, 6);
+          qdd.noalias() = data.Dinv[i].topLeftCorner(d, d) * ws.Ut[static_cast<size_t>(i)].topRows(d);
+          acc.noalias() = j.Phi.leftCols(d) * qdd;
+        }
+        continue;
+      }
+      detail::motionColumns(data.X_up[i], ws.Acc[static_cast<size_t>(p)], acc);
       if (d == 1) {
         Eigen::Matrix<S, 1, 6> qdd = -data.U[i].col(0).transpose() * acc;
         if (on) qdd += ws.Ut[static_cast<size_t>(i)].row(0);
         qdd *= data.Dinv[i](0, 0);
+        ws.G.row(model.vIndex(i)).template segment<6>(6 * e) = qdd;
         acc.noalias() += j.Phi.col(0) * qdd;
       } else if (d > 0) {
         Eigen::Matrix<S, Eigen::Dynamic, 6, 0, 6, 6> r = -data.U[i].leftCols(d).transpose() * acc;
         if (on) r += ws.Ut[static_cast<size_t>(i)].topRows(d);
         const Eigen::Matrix<S, Eigen::Dynamic, 6, 0, 6, 6> qdd = data.Dinv[i].topLeftCorner(d, d) * r;
+        ws.G.block(model.vIndex(i), 6 * e, d, 6) = qdd;
         acc.noalias() += j.Phi.leftCols(d) * qdd;
       }
     }
@@ -93,7 +108,7 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
       detail::motionColumns(fk.placement, ws.Acc[static_cast<size_t>(fk.body)], blk);
       ws.H.block(6 * k, 6 * e, 6, 6) = blk;
     }
-    for (const Index i : support) ws.on_path[static_cast<size_t>(i)] = -1;
+    for (Index i = fr.body; i >= 0; i = model.parent(i)) ws.on_path[static_cast<size_t>(i)] = -1;
   }
   return ws.H;
 }

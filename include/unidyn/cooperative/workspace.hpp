@@ -36,6 +36,7 @@ struct ClosedChainWorkspace {
         qdd(VectorX<S>::Zero(system.robot().nv())),
         fe(VectorX<S>::Zero(6 * m)),
         H(MatrixX<S>::Zero(6 * m, 6 * m)),
+        G(MatrixX<S>::Zero(system.robot().nv(), 6 * m)),
         A(MatrixX<S>::Zero(6 * m, 6 * m)),
         A_llt(6 * m),
         A_eig(6 * m),
@@ -69,6 +70,7 @@ struct ClosedChainWorkspace {
 
   // ---- intermediate quantities (Table I), valid after the call
   MatrixX<S> H;               // 6m × 6m, J M^{-1} J^T of the whole system (= J M^{-1} J^T + Jb Mp^{-1} Jb^T, Eq. 48)
+  MatrixX<S> G;               // nv × 6m, M^{-1} J^T: the DoFs' responses to the grasps' unit wrenches on the robot
   MatrixX<S> A;               // 6m × 6m, H + W Mo^{-1} W^T
   Eigen::LLT<MatrixX<S>> A_llt;
   Eigen::SelfAdjointEigenSolver<MatrixX<S>> A_eig;
