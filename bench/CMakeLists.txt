@@ -22,13 +22,18 @@ set(UNIDYN_BENCH_COMPILE_OPTIONS "${UNIDYN_BENCH_COMPILE_OPTIONS}" PARENT_SCOPE)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _unidyn_bt)
 string(JOIN " " _unidyn_bench_flags ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_unidyn_bt}} ${UNIDYN_BENCH_COMPILE_OPTIONS})
 
-set(_unidyn_bench_sources suite.cpp models.cpp alloc_counter.cpp)
+set(_unidyn_bench_sources suite.cpp models.cpp closed_chain.cpp alloc_counter.cpp)
 add_library(unidyn_bench_suite STATIC ${_unidyn_bench_sources})
 target_include_directories(unidyn_bench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unidyn_bench_suite PUBLIC unidyn::unidyn benchmark::benchmark
                                          PRIVATE unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 target_compile_options(unidyn_bench_suite PUBLIC ${UNIDYN_BENCH_COMPILE_OPTIONS})
 target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_FLAGS="${_unidyn_bench_flags}")
+# GCC 12 with AVX-512 reports Eigen's 4-wide loads of 3-vectors in unidyn's logSE3 and jointDifference (reached from
+# the closed-chain solver) as out of bounds; that translation unit only
+if(UNIDYN_BENCH_COMPILE_OPTIONS)
+  set_source_files_properties(closed_chain.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+endif()
 if(NOT UNIDYN_SANITIZE)
   # the sanitizers replace malloc themselves; elsewhere the suite counts allocations at malloc
   target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_COUNT_ALLOCATIONS)

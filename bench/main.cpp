@@ -2,6 +2,9 @@
 // free-floating), ABA, RNEA and CRBA of unidyn and Pinocchio side by side, then a table of medians and ratios.
 // `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M three ways, forward dynamics
 // three ways, the generalized Jacobians) on the space robots with 1 to 8 arms.
+// `unidyn_benchmarks --closed`: the closed-chain set (suite.hpp: closedChainForwardDynamics, H alone and the open
+// chain's ABA; Pinocchio's constraintDynamics and lcaba) on the space robots with 2, 4 and 8 arms, every arm
+// grasping one object.
 //
 // Google Benchmark's own flags work (--benchmark_filter, --benchmark_repetitions, --benchmark_min_time,
 // --benchmark_out=FILE --benchmark_out_format=json). Ratios use medians when repetitions were asked for
@@ -16,16 +19,29 @@
 
 int main(int argc, char** argv) {
   // our one flag, taken out before Google Benchmark sees the rest
-  bool schur = false;
+  bool schur = false, closed = false;
   int kept = 1;
   for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "--schur") == 0) schur = true;
+    else if (std::strcmp(argv[k], "--closed") == 0) closed = true;
     else argv[kept++] = argv[k];
   }
   argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   using namespace unidyn::bench;
+  if (closed) {
+    const std::vector<BenchModel> models = closedChainModels();
+    registerClosedChainBenchmarks(models, Options{});
+    benchmark::ConsoleReporter console;
+    Collector collector(&console);
+    benchmark::RunSpecifiedBenchmarks(&collector);
+    std::cout << "\n" << formatClosedChainTable(collector.closedChainRows(models));
+    std::cout << "flags: " << buildFlags() << "\n";
+    std::cout << "Pinocchio: " << (pinocchioAvailable() ? pinocchioVersion() : std::string("not built in")) << "\n";
+    benchmark::Shutdown();
+    return 0;
+  }
   std::vector<std::string> missing;
   const std::vector<BenchModel> models = schur ? schurModels() : standardModels(&missing);
   for (const std::string& m : missing) std::cerr << "unidyn_benchmarks: left out: " << m << "\n";

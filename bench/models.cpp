@@ -111,4 +111,10 @@ std::vector<BenchModel> schurModels() {
   return out;
 }
 
+std::vector<BenchModel> closedChainModels() {
+  std::vector<BenchModel> out;
+  for (int m : {2, 4, 8}) out.push_back(loadBenchModel(models::spaceRobotName(m), BaseMode::FreeFloating));
+  return out;
+}
+
 }  // namespace unidyn::bench

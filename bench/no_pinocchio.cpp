@@ -12,4 +12,8 @@ void registerPinocchio(const BenchModel&, const States&, Algorithm, const Option
   throw std::logic_error("this build of unidyn's benchmarks has no Pinocchio (configure with UNIDYN_PINOCCHIO_PREFIX)");
 }
 
+void registerPinocchioClosedChain(const std::shared_ptr<const ClosedChainCase>&, const Options&) {
+  throw std::logic_error("this build of unidyn's benchmarks has no Pinocchio (configure with UNIDYN_PINOCCHIO_PREFIX)");
+}
+
 }  // namespace unidyn::bench

@@ -1,6 +1,6 @@
 // Pinocchio's side of the suite: ABA, RNEA, CRBA and the Schur-complement counterparts (suite.hpp) on the
 // identical model, built by the mirror (support/pinocchio/mirror.hpp), header-only so they compile with the same
-// flags as ours.
+// flags as ours; and the closed chains: constraintDynamics and lcaba with the held object as a second free-flyer.
 
 #include <Eigen/Cholesky>
 
@@ -9,11 +9,16 @@
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/constrained-dynamics.hpp>
+#include <pinocchio/algorithm/loop-constrained-aba.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "suite.hpp"
 #include "support/pinocchio/mirror.hpp"
+#include "unidyn/algorithm/cooperative.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 
 namespace unidyn::bench {
@@ -210,5 +215,136 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
       break;  // unidyn's reference path; Pinocchio has no counterpart
   }
 }
+
+// constraintDynamics is marked deprecated in 4.1 ("The API will change towards more flexibility"), still the
+// documented closed-chain solver: its warning is silenced for the closed-chain part only
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+
+namespace {
+
+// The mirror with the object as a free-flyer under the universe and one CONTACT_6D constraint (LOCAL) per grasp:
+// joint 1 the arm frame's joint at the frame's placement, joint 2 the object's at the grasp frame's pose in the
+// object frame (Grasp::placement⁻¹). The states in Pinocchio's layout, the object's from grasp 0.
+struct PinocchioClosedChain {
+  pin::Mirror mirror;
+  pinocchio::JointIndex object = 0;
+  std::vector<pinocchio::RigidConstraintModel> constraints;
+  std::vector<Eigen::VectorXd> q, v, tau;
+  std::vector<pinocchio::RigidConstraintData> makeDatas() const {
+    std::vector<pinocchio::RigidConstraintData> d;
+    for (const auto& cm : constraints) d.emplace_back(cm);
+    return d;
+  }
+};
+
+constexpr double kLcabaMu = 1e-4;
+constexpr int kLcabaMaxIter = 10;
+
+// q̈ of both Pinocchio solvers at the first state against unidyn's closedChainForwardDynamics: empty when they agree
+// to 1e-6 relative, else why not.
+std::string checkClosedChain(const ClosedChainCase& cc, const PinocchioClosedChain& c, bool lcaba_solver) {
+  const CooperativeSystem<double>& sys = *cc.system;
+  const Model<double>& um = sys.robot();
+  Data<double> ud(um);
+  ClosedChainWorkspace<double> ws(sys);
+  closedChainForwardDynamics(sys, ud, ws, cc.states.q[0], cc.states.v[0], cc.states.tau[0]);
+  const pinocchio::Model& pm = c.mirror.model;
+  pinocchio::Data pd(pm);
+  auto datas = c.makeDatas();
+  if (lcaba_solver) {
+    pinocchio::ProximalSettings settings(1e-10, kLcabaMu, kLcabaMaxIter);
+    pinocchio::computeJointMinimalOrdering(pm, pd, c.constraints);
+    pinocchio::lcaba(pm, pd, c.q[0], c.v[0], c.tau[0], c.constraints, datas, settings);
+  } else {
+    pinocchio::ProximalSettings settings(1e-12, 0.0, 1);
+    pinocchio::initConstraintDynamics(pm, pd, c.constraints, datas);
+    pinocchio::constraintDynamics(pm, pd, c.q[0], c.v[0], c.tau[0], c.constraints, datas, settings);
+  }
+  const Eigen::VectorXd qdd = pin::fromPinV(c.mirror, pd.ddq.head(um.nv()));
+  const double err = (qdd - ws.qdd).cwiseAbs().maxCoeff() / std::max(1.0, ws.qdd.cwiseAbs().maxCoeff());
+  if (!(err <= 1e-6))
+    return std::string(lcaba_solver ? "lcaba" : "constraintDynamics") + "'s q̈ differs from unidyn's by " +
+           std::to_string(err) + " (relative)";
+  return "";
+}
+
+}  // namespace
+
+void registerPinocchioClosedChain(const std::shared_ptr<const ClosedChainCase>& cc, const Options& options) {
+  const CooperativeSystem<double>& sys = *cc->system;
+  const Model<double>& um = sys.robot();
+  auto c = std::make_shared<PinocchioClosedChain>();
+  c->mirror = pin::mirror(um);
+  pinocchio::Model& pm = c->mirror.model;
+  const RigidObject<double>& obj = sys.object();
+  c->object = pm.addJoint(0, pinocchio::JointModelFreeFlyer(), pinocchio::SE3::Identity(), "object_joint");
+  pm.appendBodyToJoint(c->object, pinocchio::Inertia(obj.mass, obj.com, obj.inertia), pinocchio::SE3::Identity());
+  for (Index e = 0; e < sys.grasps(); ++e) {
+    const pinocchio::Frame& f = pm.frames[c->mirror.frame_id[static_cast<size_t>(sys.frames()[static_cast<size_t>(e)])]];
+    c->constraints.emplace_back(pinocchio::CONTACT_6D, pm, f.parentJoint, f.placement, c->object,
+                                pin::toSE3(sys.grasp(e).placement).inverse(), pinocchio::LOCAL);
+  }
+  const Index nv = um.nv();
+  const auto& oj = pm.joints[c->object];
+  const States& s = cc->states;
+  for (size_t k = 0; k < s.q.size(); ++k) {
+    Eigen::VectorXd q(pm.nq), v(pm.nv), tau = Eigen::VectorXd::Zero(pm.nv);
+    q.head(oj.idx_q()) = pin::toPinQ(um, c->mirror, s.q[k]);
+    q.segment<3>(oj.idx_q()) = cc->X_object[k].r;
+    q.segment<4>(oj.idx_q() + 3) = Eigen::Quaterniond(cc->X_object[k].rotationMatrix()).normalized().coeffs();
+    v.head(nv) = pin::toPinV(c->mirror, s.v[k]);
+    v.segment<3>(oj.idx_v()) = cc->V_object[k].linear();
+    v.segment<3>(oj.idx_v() + 3) = cc->V_object[k].angular();
+    tau.head(nv) = pin::toPinV(c->mirror, s.tau[k]);
+    c->q.push_back(q);
+    c->v.push_back(v);
+    c->tau.push_back(tau);
+  }
+  const std::string prefix = "CLOSED_CHAIN/" + cc->model.name + "/";
+  const std::string problem_kkt = checkClosedChain(*cc, *c, false), problem_lcaba = checkClosedChain(*cc, *c, true);
+  configure(benchmark::RegisterBenchmark((prefix + "pinocchio").c_str(),
+                                         [c, nv, problem_kkt](benchmark::State& st) {
+                                           if (!problem_kkt.empty()) {
+                                             st.SkipWithError(problem_kkt.c_str());
+                                             return;
+                                           }
+                                           const pinocchio::Model& model = c->mirror.model;
+                                           pinocchio::Data data(model);
+                                           auto datas = c->makeDatas();
+                                           pinocchio::initConstraintDynamics(model, data, c->constraints, datas);
+                                           pinocchio::ProximalSettings settings(1e-12, 0.0, 1);
+                                           timeLoop(st, c->q.size(), nv, [&](size_t k) {
+                                             benchmark::DoNotOptimize(pinocchio::constraintDynamics(
+                                                 model, data, c->q[k], c->v[k], c->tau[k], c->constraints, datas,
+                                                 settings).data());
+                                           });
+                                         }),
+            options);
+  configure(benchmark::RegisterBenchmark((prefix + "pinocchio_lcaba").c_str(),
+                                         [c, nv, problem_lcaba](benchmark::State& st) {
+                                           if (!problem_lcaba.empty()) {
+                                             st.SkipWithError(problem_lcaba.c_str());
+                                             return;
+                                           }
+                                           const pinocchio::Model& model = c->mirror.model;
+                                           pinocchio::Data data(model);
+                                           auto datas = c->makeDatas();
+                                           pinocchio::computeJointMinimalOrdering(model, data, c->constraints);
+                                           pinocchio::ProximalSettings settings(1e-10, kLcabaMu, kLcabaMaxIter);
+                                           double iterations = 0;
+                                           timeLoop(st, c->q.size(), nv, [&](size_t k) {
+                                             benchmark::DoNotOptimize(pinocchio::lcaba(model, data, c->q[k], c->v[k],
+                                                                                       c->tau[k], c->constraints,
+                                                                                       datas, settings).data());
+                                             iterations += settings.iter;
+                                           });
+                                           st.counters["iterations"] =
+                                               iterations / static_cast<double>(std::max<std::int64_t>(st.iterations(), 1));
+                                         }),
+            options);
+}
+
+#pragma GCC diagnostic pop
 
 }  // namespace unidyn::bench

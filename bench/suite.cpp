@@ -266,6 +266,27 @@ std::vector<Row> Collector::rows(const std::vector<BenchModel>& models) const {
   return out;
 }
 
+std::vector<ClosedChainRow> Collector::closedChainRows(const std::vector<BenchModel>& models) const {
+  std::vector<ClosedChainRow> out;
+  const auto median = [this](const std::string& name) {
+    const auto it = samples_.find(name);
+    return it == samples_.end() ? -1.0 : it->second.ns;
+  };
+  for (const BenchModel& bm : models) {
+    ClosedChainRow r;
+    r.model = bm.name;
+    r.nv = bm.model->nv();
+    r.grasps = static_cast<Index>(bm.model->endEffectors().size());
+    r.unidyn_ns = median("CLOSED_CHAIN/" + bm.name + "/unidyn");
+    r.grasp_h_ns = median("GRASP_H/" + bm.name + "/unidyn");
+    r.aba_ns = median("ABA/" + bm.name + "/unidyn");
+    r.pinocchio_ns = median("CLOSED_CHAIN/" + bm.name + "/pinocchio");
+    r.lcaba_ns = median("CLOSED_CHAIN/" + bm.name + "/pinocchio_lcaba");
+    out.push_back(r);
+  }
+  return out;
+}
+
 // ---- formats ---------------------------------------------------------------------------------------------------
 
 std::string formatTable(const std::vector<Row>& rows) {

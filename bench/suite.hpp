@@ -16,6 +16,11 @@
 
 #include "unidyn/model/data.hpp"
 
+namespace unidyn {
+template <typename S>
+class CooperativeSystem;  // cooperative/system.hpp (closed_chain.cpp, pinocchio.cpp)
+}  // namespace unidyn
+
 namespace unidyn::bench {
 
 struct BenchModel {
@@ -89,6 +94,53 @@ bool pinocchioAvailable();
 std::string pinocchioVersion();
 void registerPinocchio(const BenchModel& model, const States& states, Algorithm a, const Options& options);
 
+// ---- closed chains (cooperative/): `unidyn_benchmarks --closed` ---------------------------------------------------
+
+/// The closed-chain set: the space robots with 2, 4 and 8 arms, free-floating.
+std::vector<BenchModel> closedChainModels();
+
+/// A closed-chain case: every end-effector of the model (model.endEffectors()) grasps one object (20 kg, COM at
+/// its origin, 0.5 I kg m² about it): grasp 0 at a placement drawn from the seed, the others placed so that the
+/// loops are closed at the first state, whose v is projected onto the velocity constraints (there both libraries
+/// solve the same problem: Pinocchio's side is checked against unidyn's at it); the states of randomStates (τ as
+/// there: the open chain's torques), and per state the object's pose (world → object) and body twist through
+/// grasp 0, which Pinocchio's side gives its free-flyer. The other states are off the loops (the cost does not
+/// depend on it: neither side branches on the closure error without Baumgarte gains).
+struct ClosedChainCase {
+  BenchModel model;
+  std::shared_ptr<const CooperativeSystem<double>> system;
+  States states;
+  std::vector<Transform<double>> X_object;
+  std::vector<Motion<double>> V_object;
+};
+/// Throws where the model has no end-effector.
+std::shared_ptr<const ClosedChainCase> makeClosedChainCase(const BenchModel& bm, const Options& options);
+
+/// Registers (closed_chain.cpp), per model, named "ALGO/model/library":
+///   CLOSED_CHAIN/…/unidyn           closedChainForwardDynamics (open-chain forwardDynamics, H, the fe solve,
+///                                   the wrench response)
+///   GRASP_H/…/unidyn                graspInverseInertia alone (H = J M^{-1} J^T of the whole system, 6m × 6m)
+///                                   after one aba at a fixed state: the share spent on H
+///   ABA/…/unidyn                    the open chain's aba, for scale
+///   CLOSED_CHAIN/…/pinocchio        constraintDynamics on the mirror with the object as a free-flyer and one
+///                                   CONTACT_6D constraint per grasp (ProximalSettings mu = 0, one iteration: the
+///                                   plain KKT Cholesky)
+///   CLOSED_CHAIN/…/pinocchio_lcaba  lcaba, the loop-constrained ABA, after computeJointMinimalOrdering
+///                                   (mu = 1e-4, at most 10 iterations, accuracy 1e-10)
+/// Pinocchio's two are checked against unidyn at the first state (q̈ to 1e-6 relative; an error is reported in
+/// place of a timing otherwise).
+void registerClosedChainBenchmarks(const std::vector<BenchModel>& models, const Options& options);
+void registerPinocchioClosedChain(const std::shared_ptr<const ClosedChainCase>& c, const Options& options);
+
+/// The closed-chain rows: per model the medians (ns) of the five benchmarks above (−1 where not run), from the
+/// collector.
+struct ClosedChainRow {
+  std::string model;
+  Index nv = 0, grasps = 0;
+  double unidyn_ns = -1, grasp_h_ns = -1, aba_ns = -1, pinocchio_ns = -1, lcaba_ns = -1;
+};
+std::string formatClosedChainTable(const std::vector<ClosedChainRow>& rows);
+
 /// Heap allocations made by this process so far (malloc counted at the source, alloc_counter.cpp), or −1 when
 /// the build cannot count them (sanitizers own malloc there).
 std::int64_t allocationCount();
@@ -131,6 +183,7 @@ class Collector : public benchmark::BenchmarkReporter {
   void ReportRuns(const std::vector<Run>& runs) override;
   void Finalize() override;
   std::vector<Row> rows(const std::vector<BenchModel>& models) const;
+  std::vector<ClosedChainRow> closedChainRows(const std::vector<BenchModel>& models) const;
 
  private:
   struct Sample {
