@@ -15,8 +15,13 @@ endif()
 
 set(UNIDYN_BENCH_COMPILE_OPTIONS "")
 if(UNIDYN_BENCH_NATIVE AND NOT UNIDYN_SANITIZE)
-  # GCC 12 warns about its own AVX-512 intrinsics (_mm512_undefined_* in avx512fintrin.h) once Eigen inlines them
-  set(UNIDYN_BENCH_COMPILE_OPTIONS -O3 -march=native -Wno-maybe-uninitialized)
+  # GCC 12 at -O3 -march=native reports false positives that depend on the CPU it builds on: its own AVX-512
+  # intrinsics (_mm512_undefined_* in avx512fintrin.h) as maybe-uninitialized, and Eigen's wide loads of 3- and
+  # 6-vectors as out of bounds (-Warray-bounds, -Wstringop-overread/-overflow; on AVX2 in joint.hpp, urdf.hpp,
+  # space_robot.hpp, exp_log.hpp, and on AVX-512 elsewhere). The same code is compiled with these warnings as
+  # errors in the tests' builds (-O2 and the sanitizer build, no -march=native), so they stay checked there.
+  set(UNIDYN_BENCH_COMPILE_OPTIONS -O3 -march=native -Wno-maybe-uninitialized -Wno-array-bounds
+                                   -Wno-stringop-overread -Wno-stringop-overflow)
 endif()
 set(UNIDYN_BENCH_COMPILE_OPTIONS "${UNIDYN_BENCH_COMPILE_OPTIONS}" PARENT_SCOPE)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _unidyn_bt)
@@ -29,11 +34,6 @@ target_link_libraries(unidyn_bench_suite PUBLIC unidyn::unidyn benchmark::benchm
                                          PRIVATE unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 target_compile_options(unidyn_bench_suite PUBLIC ${UNIDYN_BENCH_COMPILE_OPTIONS})
 target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_FLAGS="${_unidyn_bench_flags}")
-# GCC 12 with AVX-512 reports Eigen's 4-wide loads of 3-vectors in unidyn's logSE3 and jointDifference (reached from
-# the closed-chain solver) as out of bounds; that translation unit only
-if(UNIDYN_BENCH_COMPILE_OPTIONS)
-  set_source_files_properties(closed_chain.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
-endif()
 if(NOT UNIDYN_SANITIZE)
   # the sanitizers replace malloc themselves; elsewhere the suite counts allocations at malloc
   target_compile_definitions(unidyn_bench_suite PRIVATE UNIDYN_BENCH_COUNT_ALLOCATIONS)
@@ -47,10 +47,7 @@ if(UNIDYN_PINOCCHIO_FOUND)
   target_include_directories(unidyn_bench_pinocchio PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(unidyn_bench_pinocchio PRIVATE unidyn::unidyn benchmark::benchmark
                                                pinocchio::pinocchio_headers unidyn_dev_flags)
-  # GCC 12 with AVX-512 reports Eigen's masked 6-vector loads inside Pinocchio's joint code as out of bounds
-  # (false positives in a third-party header; our own code is kept free of them)
-  target_compile_options(unidyn_bench_pinocchio PRIVATE ${UNIDYN_BENCH_COMPILE_OPTIONS}
-                                                $<$<BOOL:${UNIDYN_BENCH_COMPILE_OPTIONS}>:-Wno-array-bounds -Wno-stringop-overread>)
+  target_compile_options(unidyn_bench_pinocchio PRIVATE ${UNIDYN_BENCH_COMPILE_OPTIONS})
   target_sources(unidyn_bench_suite PRIVATE $<TARGET_OBJECTS:unidyn_bench_pinocchio>)
   set(_unidyn_robots "${UNIDYN_PINOCCHIO_ROOT}/share/example-robot-data/robots")
   if(EXISTS "${_unidyn_robots}")
