@@ -47,7 +47,6 @@ struct ClosedChainWorkspace {
         eig_tmp(VectorX<S>::Zero(6 * m)),
         qdd_open(VectorX<S>::Zero(system.robot().nv())),
         dqdd(VectorX<S>::Zero(system.robot().nv())),
-        P(static_cast<size_t>(system.robot().bodies()), Matrix6<S>::Zero()),
         Ut(static_cast<size_t>(system.robot().bodies()), Matrix6<S>::Zero()),
         Acc(static_cast<size_t>(system.robot().bodies()), Matrix6<S>::Zero()),
         p(static_cast<size_t>(system.robot().bodies()), Vector6<S>::Zero()),
@@ -85,7 +84,6 @@ struct ClosedChainWorkspace {
   Transform<S> X_object;      // world → object frame (through grasp 0)
 
   // ---- scratch of the recursions (per body)
-  std::vector<Matrix6<S>> P;    // test-wrench bias forces p'ᵢ (6 columns: one grasp's six unit wrenches)
   std::vector<Matrix6<S>> Ut;   // u'ᵢ = −Φᵢ^T p'ᵢ, top nvᵢ rows
   std::vector<Matrix6<S>> Acc;  // a'ᵢ, the acceleration response (6 columns)
   std::vector<Vector6<S>> p, a, ut;  // the same for one wrench vector
