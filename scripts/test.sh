@@ -25,16 +25,21 @@ configure_build_test() {
   echo "=== $dir: build" >&2
   cmake --build "$repo/$dir" -j2 || return 1
   echo "=== $dir: test" >&2
-  ctest --test-dir "$repo/$dir" --output-on-failure || return 1
+  # two at a time: the tests share no files (the package tests order themselves by fixtures, the CLI tests write
+  # into their own mkdtemp directories)
+  ctest --test-dir "$repo/$dir" --output-on-failure -j2 || return 1
 }
 
 failed=()
-configure_build_test build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUNIDYN_WERROR=ON -DUNIDYN_SANITIZE=OFF \
+# -g1 (line tables: enough for the sanitizers' and gdb's stack traces) rather than -g: full debug info of the
+# Eigen-heavy test translation units costs about 15 % more compile time and a third more memory per compiler
+configure_build_test build -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+  -DUNIDYN_WERROR=ON -DUNIDYN_SANITIZE=OFF \
   "-DUNIDYN_PINOCCHIO_PREFIX=$UNIDYN_PINOCCHIO_PREFIX" "-DUNIDYN_PLOT_PYTHON=$UNIDYN_PLOT_PYTHON" || failed+=(build)
 
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-configure_build_test build-asan -DCMAKE_BUILD_TYPE=Debug -DUNIDYN_SANITIZE=ON -DUNIDYN_WERROR=ON \
+configure_build_test build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DUNIDYN_SANITIZE=ON -DUNIDYN_WERROR=ON \
   -DUNIDYN_PINOCCHIO_PREFIX= -DUNIDYN_PLOT_PYTHON= || failed+=(build-asan)
 
 if ((${#failed[@]})); then

@@ -10,19 +10,19 @@ using test::relErr;
 
 namespace {
 
-Transform<S> framePose(const Model<S>& m, Data<S>& d, const VectorX<S>& q, Index f) {
+// Every frame's world placement at q.
+std::vector<Transform<S>> framePoses(const Model<S>& m, Data<S>& d, const VectorX<S>& q) {
   forwardKinematics(m, d, q);
-  return framePlacement(m, d, f);
+  std::vector<Transform<S>> X(static_cast<size_t>(m.frames()));
+  for (Index f = 0; f < m.frames(); ++f) X[static_cast<size_t>(f)] = framePlacement(m, d, f);
+  return X;
 }
 
-// Central differences of frame f's pose along q ⊕ t v: the local twist and the world velocity of the origin.
+// Central differences of a frame's pose along q ⊕ t v: the local twist and the world velocity of the origin.
 struct FdTwist {
   Vector6<S> local, world;
 };
-FdTwist fdTwist(const Model<S>& m, Data<S>& d, const VectorX<S>& q, const VectorX<S>& v, Index f, S eps = 1e-6) {
-  const Transform<S> X0 = framePose(m, d, q, f);
-  const Transform<S> Xp = framePose(m, d, integrate(m, q, VectorX<S>(eps * v)), f);
-  const Transform<S> Xm = framePose(m, d, integrate(m, q, VectorX<S>(-eps * v)), f);
+FdTwist fdTwist(const Transform<S>& X0, const Transform<S>& Xp, const Transform<S>& Xm, S eps) {
   FdTwist t;
   t.local = (logSE3<S>(Xp * X0.inverse()) - logSE3<S>(Xm * X0.inverse())) / (2 * eps);
   t.world << X0.rotationMatrix() * t.local.head<3>(), (Xp.r - Xm.r) / (2 * eps);
@@ -31,6 +31,7 @@ FdTwist fdTwist(const Model<S>& m, Data<S>& d, const VectorX<S>& q, const Vector
 }  // namespace
 
 TEST_CASE("frame Jacobians match finite differences of forward kinematics", "[kinematics]") {
+  const S eps = 1e-6;
   for (BaseMode mode : test::kBaseModes) {
     test::RandomTree<S> r(100 + static_cast<int>(mode));
     const Model<S> m = r.tree(mode, 18, 3);
@@ -38,22 +39,27 @@ TEST_CASE("frame Jacobians match finite differences of forward kinematics", "[ki
     INFO("base mode " << toString(mode));
     for (int n = 0; n < 10; ++n) {
       const VectorX<S> q = r.config(m);
+      // column by column (v = e_k), every frame from the same three placements
+      const std::vector<Transform<S>> X0 = framePoses(m, d, q);
+      std::vector<MatrixX<S>> fd_l(static_cast<size_t>(m.frames()), MatrixX<S>(6, m.nv())), fd_w = fd_l;
+      for (Index k = 0; k < m.nv(); ++k) {
+        const VectorX<S> ek = VectorX<S>::Unit(m.nv(), k);
+        const std::vector<Transform<S>> Xp = framePoses(m, d, integrate(m, q, VectorX<S>(eps * ek)));
+        const std::vector<Transform<S>> Xm = framePoses(m, d, integrate(m, q, VectorX<S>(-eps * ek)));
+        for (size_t f = 0; f < X0.size(); ++f) {
+          const FdTwist t = fdTwist(X0[f], Xp[f], Xm[f], eps);
+          fd_l[f].col(k) = t.local;
+          fd_w[f].col(k) = t.world;
+        }
+      }
       forwardKinematics(m, d, q);
       Matrix6X<S> Jl(6, m.nv()), Jw(6, m.nv());
       for (Index f = 0; f < m.frames(); ++f) {
-        forwardKinematics(m, d, q);
         frameJacobian(m, d, f, ReferenceFrame::Local, Jl);
         frameJacobian(m, d, f, ReferenceFrame::WorldAligned, Jw);
-        // column by column: v = e_k
-        MatrixX<S> fd_l(6, m.nv()), fd_w(6, m.nv());
-        for (Index k = 0; k < m.nv(); ++k) {
-          const FdTwist t = fdTwist(m, d, q, VectorX<S>::Unit(m.nv(), k), f);
-          fd_l.col(k) = t.local;
-          fd_w.col(k) = t.world;
-        }
         INFO("frame " << m.frame(f).name);
-        CHECK(relErr(Jl, fd_l) < 1e-6);
-        CHECK(relErr(Jw, fd_w) < 1e-6);
+        CHECK(relErr(Jl, fd_l[static_cast<size_t>(f)]) < 1e-6);
+        CHECK(relErr(Jw, fd_w[static_cast<size_t>(f)]) < 1e-6);
       }
     }
   }
@@ -131,12 +137,14 @@ TEST_CASE("body twists match finite differences of body placements", "[kinematic
   Data<S> d(m);
   for (int n = 0; n < 10; ++n) {
     const VectorX<S> q = r.config(m), v = r.velocity(m);
+    const S eps = 1e-6;
+    const std::vector<Transform<S>> X0 = framePoses(m, d, q);
+    const std::vector<Transform<S>> Xp = framePoses(m, d, integrate(m, q, VectorX<S>(eps * v)));
+    const std::vector<Transform<S>> Xm = framePoses(m, d, integrate(m, q, VectorX<S>(-eps * v)));
     forwardKinematics(m, d, q, v);
     for (Index i = 0; i < m.bodies(); ++i) {
-      const Motion<S> V = d.V[i];
-      const FdTwist t = fdTwist(m, d, q, v, m.frameId(m.bodyName(i)));
-      CHECK(relErr(V.data, t.local) < 1e-6);
-      forwardKinematics(m, d, q, v);
+      const size_t f = static_cast<size_t>(m.frameId(m.bodyName(i)));
+      CHECK(relErr(d.V[i].data, fdTwist(X0[f], Xp[f], Xm[f], eps).local) < 1e-6);
     }
   }
 }
