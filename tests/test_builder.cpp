@@ -269,6 +269,16 @@ TEST_CASE("linkTransform equals X_J(q) X_T for every joint type and axis", "[bui
       CHECK(joints.back().axis_sign == sign);
     }
   CHECK(Joint<S>::revolute(Vector3<S>(1, 2, 3).normalized()).axis_index == -1);
+  // mode_index: Φ = axis_sign · e_k exactly where it is set (the recursions' column selection), −1 elsewhere
+  for (const Joint<S>& j : joints) {
+    INFO("joint type " << toString(j.type) << ", axis " << j.axis.transpose());
+    if (j.mode_index >= 0) {
+      REQUIRE(j.nv == 1);
+      CHECK((j.Phi.col(0) - j.axis_sign * Vector6<S>::Unit(j.mode_index)).norm() == 0.0);
+    }
+    const bool aligned_one_mode = (j.type == JointType::Revolute || j.type == JointType::Prismatic) && j.axis_index >= 0;
+    CHECK((j.mode_index >= 0) == aligned_one_mode);
+  }
   for (const Joint<S>& j : joints)
     for (int trial = 0; trial < 10; ++trial) {
       VectorX<S> qj = VectorX<S>::NullaryExpr(j.nq, [&] { return U(rng); });

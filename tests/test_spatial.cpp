@@ -182,5 +182,12 @@ TEST_CASE("transformInertiaBack is X^T I X for a general symmetric 6x6", "[spati
     const Matrix6<double> out = transformInertiaBack(X, I);
     CHECK((out - ref).norm() < 1e-12 * ref.norm());
     CHECK((out - out.transpose()).norm() <= 1e-14 * out.norm());  // symmetric up to rounding
+    // the accumulating element-by-element form (aba's)
+    const Matrix6<double> B = Matrix6<double>::NullaryExpr([&] { return U(rng); });
+    Matrix6<double> acc = B + B.transpose();
+    const Matrix6<double> acc0 = acc;
+    addTransformedInertiaBack(X, I, acc);
+    CHECK((acc - acc0 - ref).norm() < 1e-12 * ref.norm());
+    CHECK((acc - acc.transpose()).norm() == 0.0);  // both triangles from the same numbers
   }
 }

@@ -9,6 +9,39 @@
 namespace unidyn {
 
 namespace detail {
+// out = A^{-1} for a symmetric positive definite 6 × 6 A (a free joint's D = Iᴬ), by L D L^T in plain loops:
+// Eigen's LLT solve against the identity goes through its general triangular-solve kernels, several times
+// slower at this size.
+template <typename S>
+void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
+  S L[6][6] = {}, D[6];
+  for (int j = 0; j < 6; ++j) {
+    S dj = A(j, j);
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * D[k];
+    D[j] = dj;
+    for (int i = j + 1; i < 6; ++i) {
+      S lij = A(i, j);
+      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * D[k];
+      L[i][j] = lij / dj;
+    }
+  }
+  // A^{-1} = L^{-T} D^{-1} L^{-1}: column c of L^{-1} by forward substitution, then back substitution
+  for (int c = 0; c < 6; ++c) {
+    S y[6];
+    for (int i = 0; i < 6; ++i) {
+      S yi = i == c ? S(1) : S(0);
+      for (int k = c; k < i; ++k) yi -= L[i][k] * y[k];
+      y[i] = yi;
+    }
+    for (int i = 0; i < 6; ++i) y[i] /= D[i];
+    for (int i = 5; i >= 0; --i) {
+      S xi = y[i];
+      for (int k = i + 1; k < 6; ++k) xi -= L[k][i] * out(k, c);
+      out(i, c) = xi;
+    }
+  }
+}
+
 // pa += Ia c + extra, written by three-wide halves (as the transforms that read pa next)
 template <typename S>
 void addArticulatedBias(const Matrix6<S>& Ia, const Motion<S>& c, const Vector6<S>& extra, Force<S>& pa) {
@@ -29,7 +62,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     const Motion<S> vJ = detail::velocityStep(model, data, i, q, v);
     data.c[i] = model.parent(i) < 0 ? Motion<S>::Zero() : data.V[i].cross(vJ);
     const RigidInertia<S>& I = model.inertia(i);
-    data.IA[i] = I.toMatrix();
+    I.toMatrixInto(data.IA[i]);
     data.pA[i] = biasForce(I, data.V[i]);
     if (fext) data.pA[i] -= (*fext)[i];
   }
@@ -42,17 +75,37 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     Matrix6<S> Ia = IA;  // RBDA's Iᵃ: IA less what the joint's free modes take, carried to the parent
     Force<S> pa = data.pA[i];
     if (d == 1) {
-      // the common case: a one-DoF joint, scalar D
-      const Vector6<S> s = j.Phi.col(0);
-      const Vector6<S> U = IA * s;
-      const S Dinv = S(1) / s.dot(U);
-      const S u = tau[model.vIndex(i)] - s.dot(data.pA[i].data);
+      // the common case: a one-DoF joint, scalar D; Φ = ±e_k (an aligned axis) selects a column of Iᴬ
+      Vector6<S> U;
+      S D, sp;
+      if (j.mode_index >= 0) {
+        U = j.axis_sign * IA.col(j.mode_index);
+        D = IA(j.mode_index, j.mode_index);
+        sp = j.axis_sign * data.pA[i].data[j.mode_index];
+      } else {
+        const Vector6<S> s = j.Phi.col(0);
+        U.noalias() = IA * s;
+        D = s.dot(U);
+        sp = s.dot(data.pA[i].data);
+      }
+      const S Dinv = S(1) / D;
+      const S u = tau[model.vIndex(i)] - sp;
       data.U[i].col(0) = U;
       data.Dinv[i](0, 0) = Dinv;
       data.u[i][0] = u;
       if (p < 0) continue;
       Ia -= (Dinv * U) * U.transpose();
       detail::addArticulatedBias(Ia, data.c[i], Vector6<S>(U * (Dinv * u)), pa);
+    } else if (d == 6) {
+      // a free joint (Φ = 1, the usual root): U = D = Iᴬ, u = τ − pᴬ; it passes no inertia on (Iᵃ = Iᴬ − Iᴬ Iᴬ⁻¹ Iᴬ
+      // = 0, exactly) and pᵃ = pᴬ + U D⁻¹ u = τ: the parent feels the joint's own force
+      const Index iv = model.vIndex(i);
+      data.U[i] = IA;
+      detail::spdInverse6(IA, data.Dinv[i]);
+      data.u[i] = tau.template segment<6>(iv) - data.pA[i].data;
+      if (p < 0) continue;
+      data.pA[p] += data.X_up[i].applyTranspose(Force<S>(Vector6<S>(tau.template segment<6>(iv))));
+      continue;
     } else if (d > 0) {
       const auto Phi = j.Phi.leftCols(d);
       data.U[i].leftCols(d) = IA * Phi;
@@ -69,7 +122,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       if (p < 0) continue;
       pa.data += Ia * data.c[i].data;
     }
-    data.IA[p] += transformInertiaBack(data.X_up[i], Ia);
+    addTransformedInertiaBack(data.X_up[i], Ia, data.IA[p]);
     data.pA[p] += data.X_up[i].applyTranspose(pa);
   }
   // base to tip: accelerations (offset by the world's −g)
@@ -85,8 +138,13 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       const S Ua = Ui.template head<3>().dot(a.angular()) + Ui.template tail<3>().dot(a.linear());
       const S qdd = data.Dinv[i](0, 0) * (data.u[i][0] - Ua);
       data.qdd[iv] = qdd;
-      data.A_g[i] = a + Motion<S>(Vector3<S>(j.Phi.col(0).template head<3>() * qdd),
-                                  Vector3<S>(j.Phi.col(0).template tail<3>() * qdd));
+      data.A_g[i] = a;
+      if (j.mode_index >= 0) data.A_g[i].data[j.mode_index] += j.axis_sign * qdd;
+      else data.A_g[i].data += j.Phi.col(0) * qdd;
+    } else if (d == 6) {
+      auto qdd = data.qdd.template segment<6>(iv);
+      qdd.noalias() = data.Dinv[i] * (data.u[i] - data.U[i].transpose() * a.data);
+      data.A_g[i] = a + Motion<S>(Vector6<S>(qdd));
     } else if (d > 0) {
       data.qdd.segment(iv, d).noalias() =
           data.Dinv[i].topLeftCorner(d, d) * (data.u[i].head(d) - data.U[i].leftCols(d).transpose() * a.data);

@@ -43,14 +43,42 @@ void graspKinematics(const CooperativeSystem<S>& sys, const Data<S>& data, Close
 
 // graspErrorsFromKinematics (the per-grasp pose and twist errors of the Baumgarte terms): constraints.hpp.
 
+// L L^T = A (lower triangle of L, stored by rows; A is 6m × 6m, a few dozen rows), every entry one contiguous dot
+// product: Eigen's LLT of a dynamic matrix goes through its blocked kernels and general triangular solves, slower
+// at this size. False at a pivot that is not positive.
+template <typename S>
+bool choleskyLower(const MatrixX<S>& A, RowMatrixX<S>& L) {
+  using std::sqrt;
+  const Index n = A.rows();
+  for (Index j = 0; j < n; ++j) {
+    const auto lj = L.row(j).head(j);
+    const S d = A(j, j) - lj.squaredNorm();
+    if (!(d > S(0))) return false;
+    const S ljj = sqrt(d);
+    L(j, j) = ljj;
+    for (Index i = j + 1; i < n; ++i) L(i, j) = (A(i, j) - L.row(i).head(j).dot(lj)) / ljj;
+  }
+  return true;
+}
+
+// x = A^{-1} x with A = L L^T (choleskyLower), in place: forward by dot products, back by row updates.
+template <typename S>
+void choleskySolveInPlace(const RowMatrixX<S>& L, VectorX<S>& x) {
+  const Index n = L.rows();
+  for (Index i = 0; i < n; ++i) x[i] = (x[i] - L.row(i).head(i).dot(x.head(i))) / L(i, i);
+  for (Index i = n; i-- > 0;) {
+    x[i] /= L(i, i);
+    x.head(i) -= x[i] * L.row(i).head(i).transpose();
+  }
+}
+
 // fe from A fe = rhs: Cholesky, or the minimum-norm eigen solve where A is singular (settings.singular_tolerance).
 template <typename S>
 void solveGraspWrenches(ClosedChainWorkspace<S>& ws) {
   const ClosedChainSettings<S>& st = ws.settings;
-  ws.A_llt.compute(ws.A);
-  bool ok = ws.A_llt.info() == Eigen::Success;
+  bool ok = choleskyLower(ws.A, ws.A_L);
   if (ok) {
-    const auto d = ws.A_llt.matrixLLT().diagonal();
+    const auto d = ws.A_L.diagonal();
     const S lo = d.minCoeff(), hi = d.maxCoeff();
     ws.condition = lo > S(0) ? (hi / lo) * (hi / lo) : S(INFINITY);
     ok = ws.condition * st.singular_tolerance < S(1);
@@ -59,7 +87,7 @@ void solveGraspWrenches(ClosedChainWorkspace<S>& ws) {
     ws.singular = false;
     ws.rank = 6 * ws.m;
     ws.fe = ws.rhs;
-    ws.A_llt.solveInPlace(ws.fe);
+    choleskySolveInPlace(ws.A_L, ws.fe);
     return;
   }
   ws.A_eig.compute(ws.A);

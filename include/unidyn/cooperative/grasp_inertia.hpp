@@ -16,22 +16,34 @@ namespace unidyn {
 
 namespace detail {
 
-// X^T F, column by column: forces from B- back to A-coordinates (six at once).
+// X^T F: six forces from B- back to A-coordinates, row by row: f_A = [E^T n + r × E^T f; E^T f].
 template <typename S>
-void forceColumnsBack(const Transform<S>& X, const Matrix6<S>& F, Matrix6<S>& out) {
-  const Eigen::Matrix<S, 3, 6> fl = X.E.transpose() * F.template bottomRows<3>();
-  out.template topRows<3>().noalias() = X.E.transpose() * F.template topRows<3>();
-  for (int k = 0; k < 6; ++k) out.template topRows<3>().col(k) += X.r.cross(Vector3<S>(fl.col(k)));
-  out.template bottomRows<3>() = fl;
+void forceColumnsBack(const Transform<S>& X, const ColumnBlock6<S>& F, ColumnBlock6<S>& out) {
+  const Matrix3<S>& E = X.E;
+  const Vector3<S>& r = X.r;
+  for (int a = 0; a < 3; ++a)
+    out.row(3 + a) = E(0, a) * F.row(3) + E(1, a) * F.row(4) + E(2, a) * F.row(5);
+  for (int a = 0; a < 3; ++a) {
+    const int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+    out.row(a) = E(0, a) * F.row(0) + E(1, a) * F.row(1) + E(2, a) * F.row(2) + r[a1] * out.row(3 + a2) -
+                 r[a2] * out.row(3 + a1);
+  }
 }
 
-// X M, column by column: motions from A- to B-coordinates (six at once).
+// X M: six motions from A- to B-coordinates, row by row: m_B = [E w; E (v − r × w)].
 template <typename S>
-void motionColumns(const Transform<S>& X, const Matrix6<S>& M, Matrix6<S>& out) {
-  Eigen::Matrix<S, 3, 6> v = M.template bottomRows<3>();
-  for (int k = 0; k < 6; ++k) v.col(k) -= X.r.cross(Vector3<S>(M.template topRows<3>().col(k)));
-  out.template topRows<3>().noalias() = X.E * M.template topRows<3>();
-  out.template bottomRows<3>().noalias() = X.E * v;
+void motionColumns(const Transform<S>& X, const ColumnBlock6<S>& M, ColumnBlock6<S>& out) {
+  const Matrix3<S>& E = X.E;
+  const Vector3<S>& r = X.r;
+  Eigen::Matrix<S, 3, 6, Eigen::RowMajor> v;
+  for (int b = 0; b < 3; ++b) {
+    const int b1 = (b + 1) % 3, b2 = (b + 2) % 3;
+    v.row(b) = M.row(3 + b) - r[b1] * M.row(b2) + r[b2] * M.row(b1);
+  }
+  for (int a = 0; a < 3; ++a) {
+    out.row(a) = E(a, 0) * M.row(0) + E(a, 1) * M.row(1) + E(a, 2) * M.row(2);
+    out.row(3 + a) = E(a, 0) * v.row(0) + E(a, 1) * v.row(1) + E(a, 2) * v.row(2);
+  }
 }
 
 }  // namespace detail
@@ -45,28 +57,30 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
     const Frame<S>& fr = model.frame(sys.frames()[static_cast<size_t>(e)]);
     // tip to base along the grasp's path: p' = −X_f^T (the unit wrenches on the robot, body coordinates; aba's
     // pᴬ −= fext), u' = −Φ^T p', and U D^{-1} u' added before p' moves to the parent
-    Matrix6<S> pa = -fr.placement.toMatrix().transpose();
+    ColumnBlock6<S> pa = -fr.placement.toMatrix().transpose();
+    ColumnBlock6<S> carried;
     for (Index i = fr.body; i >= 0; i = model.parent(i)) {
       const Joint<S>& j = model.joint(i);
       const int d = j.nv;
-      Matrix6<S>& ut = ws.Ut[static_cast<size_t>(i)];
+      ColumnBlock6<S>& ut = ws.Ut[static_cast<size_t>(i)];
       const Index p = model.parent(i);
       ws.on_path[static_cast<size_t>(i)] = e;
       if (d == 1) {
-        ut.row(0).noalias() = -j.Phi.col(0).transpose() * pa;
+        if (j.mode_index >= 0) ut.row(0) = -j.axis_sign * pa.row(j.mode_index);  // Φ = ±e_k
+        else ut.row(0).noalias() = -j.Phi.col(0).transpose() * pa;
         if (p < 0) break;
-        pa.noalias() += (data.U[i].col(0) * data.Dinv[i](0, 0)) * ut.row(0);
-      } else if (d == 6) {  // fixed size: a free base, the common root
-        ut.noalias() = -j.Phi.template leftCols<6>().transpose() * pa;
+        const Vector6<S> UD = data.U[i].col(0) * data.Dinv[i](0, 0);
+        pa.noalias() += UD * ut.row(0);
+      } else if (d == 6) {  // a free joint (Φ = 1, the common root): it takes the whole wrench, U D⁻¹ = 1
+        ut = -pa;
         if (p < 0) break;
-        pa.noalias() += data.U[i] * (data.Dinv[i] * ut);
+        pa.setZero();
       } else if (d > 0) {
         ut.topRows(d).noalias() = -j.Phi.leftCols(d).transpose() * pa;
         if (p < 0) break;
         pa.noalias() += data.U[i].leftCols(d) * (data.Dinv[i].topLeftCorner(d, d) * ut.topRows(d));
       }
       if (p < 0) break;
-      Matrix6<S> carried;
       detail::forceColumnsBack(data.X_up[i], pa, carried);
       pa = carried;
     }
@@ -75,11 +89,14 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
       const Joint<S>& j = model.joint(i);
       const int d = j.nv;
       const Index p = model.parent(i);
-      Matrix6<S>& acc = ws.Acc[static_cast<size_t>(i)];
+      ColumnBlock6<S>& acc = ws.Acc[static_cast<size_t>(i)];
       const bool on = ws.on_path[static_cast<size_t>(i)] == e;
       if (p < 0) {  // the root: no acceleration from a parent, q̈' = D^{-1} u'
         acc.setZero();
-        if (d > 0) {
+        if (d == 6) {  // a free root: Φ = 1
+          acc.noalias() = data.Dinv[i] * ws.Ut[static_cast<size_t>(i)];
+          ws.G.template block<6, 6>(model.vIndex(i), 6 * e) = acc;
+        } else if (d > 0) {
           auto qdd = ws.G.block(model.vIndex(i), 6 * e, d, 6);
           qdd.noalias() = data.Dinv[i].topLeftCorner(d, d) * ws.Ut[static_cast<size_t>(i)].topRows(d);
           acc.noalias() = j.Phi.leftCols(d) * qdd;
@@ -88,15 +105,17 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
       }
       detail::motionColumns(data.X_up[i], ws.Acc[static_cast<size_t>(p)], acc);
       if (d == 1) {
-        Eigen::Matrix<S, 1, 6> qdd = -data.U[i].col(0).transpose() * acc;
+        Eigen::Matrix<S, 1, 6> qdd;
+        qdd.noalias() = -data.U[i].col(0).transpose() * acc;
         if (on) qdd += ws.Ut[static_cast<size_t>(i)].row(0);
         qdd *= data.Dinv[i](0, 0);
         ws.G.row(model.vIndex(i)).template segment<6>(6 * e) = qdd;
-        acc.noalias() += j.Phi.col(0) * qdd;
+        if (j.mode_index >= 0) acc.row(j.mode_index) += j.axis_sign * qdd;
+        else acc.noalias() += j.Phi.col(0) * qdd;
       } else if (d > 0) {
-        Eigen::Matrix<S, Eigen::Dynamic, 6, 0, 6, 6> r = -data.U[i].leftCols(d).transpose() * acc;
+        Eigen::Matrix<S, Eigen::Dynamic, 6, Eigen::RowMajor, 6, 6> r = -data.U[i].leftCols(d).transpose() * acc;
         if (on) r += ws.Ut[static_cast<size_t>(i)].topRows(d);
-        const Eigen::Matrix<S, Eigen::Dynamic, 6, 0, 6, 6> qdd = data.Dinv[i].topLeftCorner(d, d) * r;
+        const Eigen::Matrix<S, Eigen::Dynamic, 6, Eigen::RowMajor, 6, 6> qdd = data.Dinv[i].topLeftCorner(d, d) * r;
         ws.G.block(model.vIndex(i), 6 * e, d, 6) = qdd;
         acc.noalias() += j.Phi.leftCols(d) * qdd;
       }
@@ -104,7 +123,7 @@ const MatrixX<S>& graspInverseInertia(const CooperativeSystem<S>& sys, const Dat
     // column block e: every grasp frame's acceleration under grasp e's unit wrenches
     for (Index k = 0; k < ws.m; ++k) {
       const Frame<S>& fk = model.frame(sys.frames()[static_cast<size_t>(k)]);
-      Matrix6<S> blk;
+      ColumnBlock6<S> blk;
       detail::motionColumns(fk.placement, ws.Acc[static_cast<size_t>(fk.body)], blk);
       ws.H.block(6 * k, 6 * e, 6, 6) = blk;
     }

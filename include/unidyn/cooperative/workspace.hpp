@@ -29,6 +29,13 @@ struct ClosedChainSettings {
   SingularGrasp on_singular = SingularGrasp::MinimumNorm;
 };
 
+/// Six wrench or acceleration columns side by side, stored by rows: the recursions transform all six columns at
+/// once with 6-wide row operations (a 3 × 3 rotation is three row combinations, a cross product two).
+template <typename S>
+using ColumnBlock6 = Eigen::Matrix<S, 6, 6, Eigen::RowMajor>;
+template <typename S>
+using RowMatrixX = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 template <typename S>
 struct ClosedChainWorkspace {
   explicit ClosedChainWorkspace(const CooperativeSystem<S>& system)
@@ -38,7 +45,7 @@ struct ClosedChainWorkspace {
         H(MatrixX<S>::Zero(6 * m, 6 * m)),
         G(MatrixX<S>::Zero(system.robot().nv(), 6 * m)),
         A(MatrixX<S>::Zero(6 * m, 6 * m)),
-        A_llt(6 * m),
+        A_L(RowMatrixX<S>::Zero(6 * m, 6 * m)),
         A_eig(6 * m),
         Vdot_e_open(VectorX<S>::Zero(6 * m)),
         rhs(VectorX<S>::Zero(6 * m)),
@@ -47,8 +54,8 @@ struct ClosedChainWorkspace {
         eig_tmp(VectorX<S>::Zero(6 * m)),
         qdd_open(VectorX<S>::Zero(system.robot().nv())),
         dqdd(VectorX<S>::Zero(system.robot().nv())),
-        Ut(static_cast<size_t>(system.robot().bodies()), Matrix6<S>::Zero()),
-        Acc(static_cast<size_t>(system.robot().bodies()), Matrix6<S>::Zero()),
+        Ut(static_cast<size_t>(system.robot().bodies()), ColumnBlock6<S>::Zero()),
+        Acc(static_cast<size_t>(system.robot().bodies()), ColumnBlock6<S>::Zero()),
         p(static_cast<size_t>(system.robot().bodies()), Vector6<S>::Zero()),
         a(static_cast<size_t>(system.robot().bodies()), Vector6<S>::Zero()),
         ut(static_cast<size_t>(system.robot().bodies()), Vector6<S>::Zero()),
@@ -71,7 +78,7 @@ struct ClosedChainWorkspace {
   MatrixX<S> H;               // 6m × 6m, J M^{-1} J^T of the whole system (= J M^{-1} J^T + Jb Mp^{-1} Jb^T, Eq. 48)
   MatrixX<S> G;               // nv × 6m, M^{-1} J^T: the DoFs' responses to the grasps' unit wrenches on the robot
   MatrixX<S> A;               // 6m × 6m, H + W Mo^{-1} W^T
-  Eigen::LLT<MatrixX<S>> A_llt;
+  RowMatrixX<S> A_L;          // 6m × 6m, the Cholesky factor of A (lower triangle) on the regular path
   Eigen::SelfAdjointEigenSolver<MatrixX<S>> A_eig;
   VectorX<S> Vdot_e_open;     // 6m, grasp-frame accelerations with fe = 0 (true accelerations, not offset by −g)
   VectorX<S> rhs;             // 6m, A fe = rhs
@@ -84,8 +91,8 @@ struct ClosedChainWorkspace {
   Transform<S> X_object;      // world → object frame (through grasp 0)
 
   // ---- scratch of the recursions (per body)
-  std::vector<Matrix6<S>> Ut;   // u'ᵢ = −Φᵢ^T p'ᵢ, top nvᵢ rows
-  std::vector<Matrix6<S>> Acc;  // a'ᵢ, the acceleration response (6 columns)
+  std::vector<ColumnBlock6<S>> Ut;   // u'ᵢ = −Φᵢ^T p'ᵢ, top nvᵢ rows
+  std::vector<ColumnBlock6<S>> Acc;  // a'ᵢ, the acceleration response (6 columns)
   std::vector<Vector6<S>> p, a, ut;  // the same for one wrench vector
   std::vector<Transform<S>> X_world;  // world → body, for the support bodies (aba does not form it)
   std::vector<Index> on_path;   // per body: the grasp whose path the backward sweep last marked

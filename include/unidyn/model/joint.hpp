@@ -51,17 +51,22 @@ struct Joint {
   Matrix6<S> PhiC = Matrix6<S>::Zero();   // constrained modes Φᶜ, first 6 − nv columns (set by the builder)
   int axis_index = -1;                    // revolute, prismatic: 0, 1, 2 when axis = ±x, ±y, ±z exactly, else −1
   S axis_sign = S(1);                     // the sign of that axis
+  int mode_index = -1;                    // one-DoF joints with Φ = axis_sign · e_k: k (aligned revolute: the axis,
+                                          // aligned prismatic: 3 + the axis), else −1; the recursions' column selection
 
   /// Recomputes axis_index and axis_sign from axis (the builder calls it after normalising the axis).
   void classifyAxis() {
     axis_index = -1;
     axis_sign = S(1);
+    mode_index = -1;
     if (!hasAxis()) return;
     for (int k = 0; k < 3; ++k)
       if ((axis[k] == S(1) || axis[k] == S(-1)) && axis[(k + 1) % 3] == S(0) && axis[(k + 2) % 3] == S(0)) {
         axis_index = k;
         axis_sign = axis[k];
       }
+    if (axis_index >= 0 && type == JointType::Revolute) mode_index = axis_index;
+    if (axis_index >= 0 && type == JointType::Prismatic) mode_index = 3 + axis_index;
   }
 
   static Joint fixed() { return Joint(); }

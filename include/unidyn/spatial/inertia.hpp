@@ -96,12 +96,22 @@ struct RigidInertia {
   /// 6×6 form.
   Matrix6<S> toMatrix() const {
     Matrix6<S> M;
-    const Matrix3<S> hx = skew<S>(h);
-    M.template topLeftCorner<3, 3>() = I;
-    M.template topRightCorner<3, 3>() = hx;
-    M.template bottomLeftCorner<3, 3>() = hx.transpose();
-    M.template bottomRightCorner<3, 3>() = mass * Matrix3<S>::Identity();
+    toMatrixInto(M);
     return M;
+  }
+  /// 6×6 form into M (aba's Iᴬ starts from it for every body: no temporary).
+  void toMatrixInto(Matrix6<S>& M) const {
+    M.template topLeftCorner<3, 3>() = I;
+    M.template bottomRightCorner<3, 3>().setZero();
+    M.template bottomRightCorner<3, 3>().diagonal().setConstant(mass);
+    // h̃ and h̃^T
+    M(0, 3) = M(1, 4) = M(2, 5) = M(3, 0) = M(4, 1) = M(5, 2) = S(0);
+    M(0, 4) = M(4, 0) = -h[2];
+    M(0, 5) = M(5, 0) = h[1];
+    M(1, 3) = M(3, 1) = h[2];
+    M(1, 5) = M(5, 1) = -h[0];
+    M(2, 3) = M(3, 2) = -h[1];
+    M(2, 4) = M(4, 2) = h[0];
   }
 
   template <typename T>
@@ -126,6 +136,52 @@ Matrix6<S> transformInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I) {
   out.template bottomLeftCorner<3, 3>() = (B + rC).transpose();
   out.template bottomRightCorner<3, 3>() = C;
   return out;
+}
+
+/// out += X^T I X (transformInertiaBack, accumulated: aba's I^A_λ += X_up^T I^a X_up), element by element. Per
+/// 3 × 3 block it rotates (T = block E, then E^T T: the diagonal blocks' upper triangles only) and then shifts with
+/// cross products, Y = B' + r̃ C' and A' + r̃ B'^T + Y r̃^T, about 190 multiply-adds against 300 for the block
+/// products; I need only be symmetric in its diagonal blocks' use (both triangles of out are written).
+template <typename S>
+void addTransformedInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I, Matrix6<S>& out) {
+  const Matrix3<S>& E = X_AB.E;
+  const Vector3<S>& r = X_AB.r;
+  S TA[3][3], TB[3][3], TC[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c) {
+      TA[i][c] = I(i, 0) * E(0, c) + I(i, 1) * E(1, c) + I(i, 2) * E(2, c);
+      TB[i][c] = I(i, 3) * E(0, c) + I(i, 4) * E(1, c) + I(i, 5) * E(2, c);
+      TC[i][c] = I(3 + i, 3) * E(0, c) + I(3 + i, 4) * E(1, c) + I(3 + i, 5) * E(2, c);
+    }
+  S Ap[3][3], Bp[3][3], Cp[3][3];
+  for (int a = 0; a < 3; ++a)
+    for (int c = 0; c < 3; ++c) {
+      Bp[a][c] = E(0, a) * TB[0][c] + E(1, a) * TB[1][c] + E(2, a) * TB[2][c];
+      if (c < a) continue;
+      Ap[a][c] = Ap[c][a] = E(0, a) * TA[0][c] + E(1, a) * TA[1][c] + E(2, a) * TA[2][c];
+      Cp[a][c] = Cp[c][a] = E(0, a) * TC[0][c] + E(1, a) * TC[1][c] + E(2, a) * TC[2][c];
+    }
+  // (r̃ M)_{ic} = r_{i1} M_{i2,c} − r_{i2} M_{i1,c}, with i1, i2 the two indices after i (cyclic)
+  S Y[3][3];
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int c = 0; c < 3; ++c) Y[i][c] = Bp[i][c] + r[i1] * Cp[i2][c] - r[i2] * Cp[i1][c];
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = i; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      // A' + r̃ B'^T + Y r̃^T
+      const S tl = Ap[i][j] + r[i1] * Bp[j][i2] - r[i2] * Bp[j][i1] + Y[i][j2] * r[j1] - Y[i][j1] * r[j2];
+      out(i, j) += tl;
+      if (j != i) out(j, i) += tl;
+    }
+    for (int c = 0; c < 3; ++c) {
+      out(i, 3 + c) += Y[i][c];
+      out(3 + c, i) += Y[i][c];
+      out(3 + i, 3 + c) += Cp[i][c];
+    }
+  }
 }
 
 /// Bias force b = V ×* (M V) (the paper's (d/dt M) V).
