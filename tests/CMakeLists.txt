@@ -38,6 +38,12 @@ if(TARGET unidyn::urdf)
   target_compile_definitions(test_space_robot PRIVATE UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
+# the simulator core (include/unidyn/sim/: RK4 and CVODE; component cvode)
+if(TARGET unidyn::cvode)
+  unidyn_test(test_sim test_sim.cpp)
+  target_link_libraries(test_sim PRIVATE unidyn::cvode)
+endif()
+
 # the installed package, consumed by an external project
 add_subdirectory(package)
 # cross-checks against Pinocchio (skipped, visibly, when it is not found)

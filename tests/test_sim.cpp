@@ -1,0 +1,512 @@
+// The simulator core (include/unidyn/sim/): the state's rate against integrate, RK4's observed order, CVODE's
+// conservation of momentum, energy and quaternion norms, a torque-free spin, events, a sampled controller, the
+// failure paths (CV_TOO_MUCH_WORK, a NaN right-hand side, an exception in a callback) and a closed chain held by
+// Baumgarte stabilisation. Durations are short: the suite also runs under ASan + UBSan in Debug.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "support/random_model.hpp"
+#include "unidyn/algorithm/cooperative.hpp"
+#include "unidyn/algorithm/energy.hpp"
+#include "unidyn/models/space_robot.hpp"
+#include "unidyn/sim/cvode.hpp"
+#include "unidyn/sim/rhs.hpp"
+#include "unidyn/sim/rk4.hpp"
+#include "unidyn/sim/state.hpp"
+
+using namespace unidyn;
+using unidyn::test::relErr;
+
+namespace {
+
+Model<double> spaceRobot(int arms) {
+  models::SpaceRobotOptions o;
+  o.arms = arms;
+  o.base = BaseMode::FreeFloating;
+  return models::spaceRobot<double>(o);
+}
+
+// A lively state of the space robot: base displaced, turned and moving, arms bent and swinging.
+VectorX<double> spaceRobotState(const Model<double>& model) {
+  VectorX<double> q = VectorX<double>::Zero(model.nq()), v = VectorX<double>::Zero(model.nv());
+  q.head<3>() << 0.1, -0.2, 0.3;
+  q.segment<4>(3) = Eigen::Vector4d(0.1, -0.2, 0.15, 0.95).normalized();
+  v.head<6>() << 0.05, -0.1, 0.08, 0.02, 0.01, -0.03;
+  const double a[7] = {0.3, -0.6, 0.4, 0.9, -0.2, 0.7, 0.1}, w[7] = {0.5, -0.4, 0.3, 0.6, -0.5, 0.4, 0.7};
+  for (Index k = 0; k < model.nv() - 6; ++k) {
+    const double s = (k / 7) % 2 ? -1.0 : 1.0;  // the second arm mirrored
+    q[7 + k] = s * a[k % 7];
+    v[6 + k] = s * w[k % 7];
+  }
+  return sim::makeState(model, q, v);
+}
+
+// The error of state x against the reference xr: q on the manifold (difference), v directly; the largest entry.
+double stateError(const Model<double>& model, const VectorX<double>& x, const VectorX<double>& xr) {
+  VectorX<double> q = x.head(model.nq()), qr = xr.head(model.nq());
+  sim::normalizeQuaternions(model, q);
+  sim::normalizeQuaternions(model, qr);
+  const VectorX<double> dq = difference(model, qr, q);
+  return std::max(dq.cwiseAbs().maxCoeff(), (x.tail(model.nv()) - xr.tail(model.nv())).cwiseAbs().maxCoeff());
+}
+
+// A single free rigid body (COM at the frame origin, principal axes along the frame's).
+Model<double> freeBody() {
+  ModelBuilder<double> b;
+  b.setBase("body", RigidInertia<double>::fromMassComInertia(2.0, Vector3<double>::Zero(),
+                                                              Vector3<double>(1.0, 2.0, 3.0).asDiagonal()),
+            BaseMode::FreeFloating);
+  return b.build();
+}
+
+Matrix3<double> baseRotation(const VectorX<double>& x) {
+  return unidyn::detail::readQuaternion<double>(x, 3).normalized().toRotationMatrix();
+}
+
+// Momentum (world, about the origin) and kinetic energy of the state x.
+std::pair<Force<double>, double> momentumEnergy(const Model<double>& model, Data<double>& data, const VectorX<double>& x) {
+  VectorX<double> q = x.head(model.nq());
+  sim::normalizeQuaternions(model, q);
+  const VectorX<double> v = x.tail(model.nv());
+  forwardKinematics(model, data, q, v);
+  return {spatialMomentum(model, data), kineticEnergy(model, data)};
+}
+
+}  // namespace
+
+TEST_CASE("the state's configuration rate is the derivative of integrate, every joint type") {
+  test::RandomTree<double> rt(7);
+  for (const BaseMode mode : test::kBaseModes) {
+    CAPTURE(toString(mode));
+    const Model<double> model = rt.tree(mode, 12, 2);
+    for (int trial = 0; trial < 3; ++trial) {
+      const VectorX<double> q = rt.config(model), v = rt.velocity(model);
+      VectorX<double> qd(model.nq());
+      sim::configurationRate(model, q, v, qd);
+      const double eps = 1e-6;
+      const VectorX<double> fd = (integrate(model, q, VectorX<double>(eps * v)) -
+                                  integrate(model, q, VectorX<double>(-eps * v))) / (2 * eps);
+      CHECK(relErr(qd, fd) < 1e-8);
+      // the ambient quaternion rate is tangent: d/dt ‖q‖² = 0
+      for (Index i = 0; i < model.bodies(); ++i) {
+        const int off = model.joint(i).quaternionOffset();
+        if (off < 0) continue;
+        const Index at = model.qIndex(i) + off;
+        CHECK(std::abs(q.segment<4>(at).dot(qd.segment<4>(at))) < 1e-14);
+      }
+    }
+    VectorX<double> q = rt.config(model);
+    q *= 1.0;  // a copy
+    for (Index i = 0; i < model.bodies(); ++i)
+      if (model.joint(i).quaternionOffset() >= 0) q.segment<4>(model.qIndex(i) + model.joint(i).quaternionOffset()) *= 1.3;
+    const bool has_quaternion = sim::quaternionNormError(model, q) > 0;
+    if (has_quaternion) CHECK(sim::quaternionNormError(model, q) == Approx(0.3).epsilon(1e-12));
+    CHECK(sim::normalizeQuaternions(model, q));
+    CHECK(sim::quaternionNormError(model, q) < 1e-15);
+  }
+}
+
+TEST_CASE("RK4 on the ambient state is 4th order: free-floating space robot, 1 arm, driven joints") {
+  const Model<double> model = spaceRobot(1);
+  const sim::Controller<double> drive = [](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
+    // small: the distal links' inertias are ~0.01 kg m², so a larger drive spins them beyond what h = 1/20 resolves
+    for (Index k = 6; k < tau.size(); ++k) tau[k] = 0.02 * std::sin(2.0 * t + 0.5 * double(k));
+  };
+  sim::OpenChainRhs<double> rhs(model, drive);
+  const VectorX<double> x0 = spaceRobotState(model);
+  const double T = 0.5;
+  // reference: CVODE Adams at a tolerance far below RK4's errors
+  sim::SimulationOptions ref_opt;
+  ref_opt.rtol = 1e-12;
+  ref_opt.atol = 1e-13;
+  const VectorX<double> x_ref = sim::simulateCvode(rhs, x0, 0.0, {T}, ref_opt).x.back();
+  double err[3];
+  const int steps[3] = {10, 20, 40};
+  for (int i = 0; i < 3; ++i) {
+    sim::SimulationOptions o;
+    o.method = sim::Method::Rk4;
+    o.rk4_step = T / steps[i];
+    const auto r = sim::simulateRk4(rhs, x0, 0.0, {T}, o);
+    CHECK(r.stats.steps == steps[i]);
+    CHECK(r.stats.rhs_evals == 4 * steps[i]);
+    err[i] = stateError(model, r.x.back(), x_ref);
+    CHECK(sim::quaternionNormError(model, r.x.back().head(model.nq())) < 1e-15);
+  }
+  const double p1 = std::log2(err[0] / err[1]), p2 = std::log2(err[1] / err[2]);
+  WARN("RK4 errors at h = 1/20, 1/40, 1/80 over 0.5 s: " << err[0] << ", " << err[1] << ", " << err[2] << "; ratios "
+                                               << err[0] / err[1] << ", " << err[1] / err[2] << "; observed order "
+                                               << p1 << ", " << p2);
+  CHECK(err[2] > 1e-11);  // well above the reference's error
+  CHECK(p1 > 3.7);
+  CHECK(p1 < 4.3);
+  CHECK(p2 > 3.7);
+  CHECK(p2 < 4.3);
+}
+
+TEST_CASE("free-floating, no gravity, no torques: Adams keeps momentum, energy and the quaternion norm") {
+  const Model<double> model = spaceRobot(1);
+  sim::OpenChainRhs<double> rhs(model);
+  const VectorX<double> x0 = spaceRobotState(model);
+  sim::SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  const auto r = sim::simulateCvode(rhs, x0, 0.0, sim::outputGrid(0.0, 3.0, 0.1), o);
+  REQUIRE(r.t.size() == 31);
+  CHECK(r.t.back() == 3.0);
+  Data<double> data(model);
+  const auto [h0, E0] = momentumEnergy(model, data, r.x.front());
+  double dh = 0, dE = 0, dn = 0;
+  for (const auto& x : r.x) {
+    const auto [h, E] = momentumEnergy(model, data, x);
+    dh = std::max(dh, (h.data - h0.data).norm() / h0.data.norm());
+    dE = std::max(dE, std::abs(E - E0) / E0);
+    dn = std::max(dn, sim::quaternionNormError(model, x.head(model.nq())));
+  }
+  WARN("3 s, Adams rtol 1e-10: momentum drift " << dh << ", energy drift " << dE << ", quaternion norm error " << dn
+                                                << "; steps " << r.stats.steps << ", RHS evaluations "
+                                                << r.stats.rhs_evals << ", last order " << r.stats.last_order
+                                                << ", wall " << r.stats.wall_time_s << " s");
+  CHECK(dh < 1e-9);
+  CHECK(dE < 1e-8);
+  CHECK(dn < 1e-12);
+  CHECK(r.stats.steps > 0);
+  CHECK(r.stats.rhs_evals >= r.stats.steps);
+  CHECK(r.stats.last_order >= 1);
+  CHECK(r.stats.last_step > 0);
+  CHECK(r.stats.jacobian_evals == 0);  // Adams: no Jacobian
+  CHECK(r.stats.restarts == 0);
+  // BDF (Newton, dense difference-quotient Jacobian) on the same run: the same state, Jacobians counted
+  sim::SimulationOptions b = o;
+  b.method = sim::Method::Bdf;
+  const auto rb = sim::simulateCvode(rhs, x0, 0.0, {0.5}, b);
+  auto it = std::find(r.t.begin(), r.t.end(), 0.5);
+  REQUIRE(it != r.t.end());
+  const double e_bdf = stateError(model, rb.x.back(), r.x[static_cast<size_t>(it - r.t.begin())]);
+  WARN("BDF vs Adams at t = 0.5: " << e_bdf << "; BDF steps " << rb.stats.steps << ", Jacobian evaluations "
+                                 << rb.stats.jacobian_evals << ", RHS evaluations for them "
+                                 << rb.stats.rhs_evals_jacobian);
+  CHECK(e_bdf < 1e-7);
+  CHECK(rb.stats.jacobian_evals > 0);
+  CHECK(rb.stats.rhs_evals_jacobian >= rb.stats.jacobian_evals * rhs.size());
+}
+
+TEST_CASE("a torque-free body spinning about a principal axis keeps its axis and its world velocity") {
+  const Model<double> model = freeBody();
+  sim::OpenChainRhs<double> rhs(model);
+  const Matrix3<double> R0 = expSO3<double>(Vector3<double>(0.3, -0.5, 0.2));
+  const double w = 2.0;
+  const Vector3<double> p0(0.5, -0.3, 1.0), v_world(0.3, -0.1, 0.2);
+  VectorX<double> q(7), v(6);
+  q.head<3>() = p0;
+  unidyn::detail::writeQuaternion<double>(Quaternion<double>(R0), q, 3);
+  v << 0, 0, w, R0.transpose() * v_world;  // body coordinates: [ω; v]
+  sim::SimulationOptions o;
+  o.rtol = 1e-11;
+  o.atol = 1e-13;
+  const auto r = sim::simulateCvode(rhs, sim::makeState(model, q, v), 0.0, sim::outputGrid(0.0, 2.0, 0.25), o);
+  double e_axis = 0, e_rot = 0, e_pos = 0, e_w = 0;
+  for (size_t k = 0; k < r.t.size(); ++k) {
+    const double t = r.t[k];
+    const VectorX<double>& x = r.x[k];
+    const Matrix3<double> R = baseRotation(x);
+    const Matrix3<double> R_exact = R0 * expSO3<double>(Vector3<double>(0, 0, w * t));
+    e_axis = std::max(e_axis, (R.col(2) - R0.col(2)).norm());  // the spin axis in the world
+    e_rot = std::max(e_rot, (R - R_exact).cwiseAbs().maxCoeff());
+    e_pos = std::max(e_pos, (x.head<3>() - (p0 + t * v_world)).norm());
+    e_w = std::max(e_w, (x.segment<3>(7) - Vector3<double>(0, 0, w)).norm());
+  }
+  WARN("spin about the major axis, 2 s: axis error " << e_axis << ", rotation error " << e_rot << ", position error "
+                                                     << e_pos << ", ω error " << e_w);
+  CHECK(e_axis < 1e-9);
+  CHECK(e_rot < 1e-8);
+  CHECK(e_pos < 1e-9);
+  CHECK(e_w < 1e-10);
+}
+
+TEST_CASE("events: roots located exactly, each reported once, directions honoured, terminal stop") {
+  const Model<double> model = freeBody();
+  sim::OpenChainRhs<double> rhs(model);
+  const double w = 2.0;
+  VectorX<double> q(7), v(6);
+  q << 0, 0, 0, 0, 0, 0, 1;
+  v << 0, 0, w, 0, 0, 0;
+  const VectorX<double> x0 = sim::makeState(model, q, v);
+  // g = the world x component of the body's x axis, cos(w t): roots at π/4 (falling) and 3π/4 (rising)
+  sim::EventFunctions ev;
+  ev.count = 2;
+  ev.g = [](double, const Eigen::Ref<const VectorX<double>>& x, Eigen::Ref<VectorX<double>> g) {
+    const double c = baseRotation(VectorX<double>(x))(0, 0);
+    g[0] = c;
+    g[1] = c;
+  };
+  ev.direction = {0, +1};  // component 1: rising only
+  sim::SimulationOptions o;
+  o.rtol = 1e-11;
+  o.atol = 1e-13;
+  // an output time at a root, too (3π/8 · 2 = 3π/4 is not on the grid; π/4 is put on it)
+  std::vector<double> outs = {0.5, M_PI / 4, 1.0, 1.5, 2.0, 2.5, 3.0};
+  const auto r = sim::simulateCvode(rhs, x0, 0.0, outs, o, &ev);
+  REQUIRE(r.events.size() == 3);
+  CHECK(r.events[0].index == 0);
+  CHECK(r.events[0].direction == -1);
+  CHECK(r.events[1].direction == +1);
+  CHECK(r.events[2].direction == +1);
+  CHECK(((r.events[1].index == 0 && r.events[2].index == 1) || (r.events[1].index == 1 && r.events[2].index == 0)));
+  const double e0 = std::abs(r.events[0].t - M_PI / 4), e1 = std::abs(r.events[1].t - 3 * M_PI / 4);
+  WARN("event time errors: " << e0 << ", " << e1 << "; root-function evaluations " << r.stats.root_evals);
+  CHECK(e0 < 1e-9);
+  CHECK(e1 < 1e-9);
+  CHECK(r.events[2].t == r.events[1].t);
+  CHECK(r.t.size() == outs.size() + 1);  // every output still delivered
+  CHECK(!r.stopped_by_event);
+  // terminal: the run ends at the first root, its state the last sample
+  ev.terminal = true;
+  const auto rt = sim::simulateCvode(rhs, x0, 0.0, outs, o, &ev);
+  REQUIRE(rt.events.size() == 1);
+  CHECK(rt.stopped_by_event);
+  CHECK(rt.t.back() == rt.events[0].t);
+  CHECK(std::abs(baseRotation(rt.x.back())(0, 0)) < 1e-9);
+}
+
+TEST_CASE("a sampled controller (zero-order hold): exactly T / Ts calls, the held command integrated exactly") {
+  // a slider: a 2 kg body on a prismatic joint, fixed base, no gravity; ẍ = u / m with u(t) = cos(t) held
+  ModelBuilder<double> b;
+  b.setBase("ground", RigidInertia<double>::fromMassComInertia(1.0, Vector3<double>::Zero(), Matrix3<double>::Identity()),
+            BaseMode::Fixed);
+  b.addBody("slider", "ground", "slide", Joint<double>::prismatic(Vector3<double>::UnitX()), Transform<double>(),
+            RigidInertia<double>::fromMassComInertia(2.0, Vector3<double>::Zero(), 0.1 * Matrix3<double>::Identity()));
+  const Model<double> model = b.build();
+  long calls = 0;
+  const sim::Controller<double> u = [&calls](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
+    ++calls;
+    tau[0] = std::cos(t);
+  };
+  const double T = 1.0, Ts = 0.05, m = 2.0;
+  const int N = 20;
+  // the ZOH solution: on [k Ts, (k+1) Ts) the acceleration is cos(k Ts) / m
+  double x_exact = 0, v_exact = 0;
+  for (int k = 0; k < N; ++k) {
+    const double a = std::cos(k * Ts) / m;
+    x_exact += v_exact * Ts + 0.5 * a * Ts * Ts;
+    v_exact += a * Ts;
+  }
+  const VectorX<double> x0 = VectorX<double>::Zero(2);
+  for (const sim::Method method : {sim::Method::Adams, sim::Method::Bdf, sim::Method::Rk4}) {
+    CAPTURE(sim::toString(method));
+    sim::OpenChainRhs<double> rhs(model, u);
+    sim::SimulationOptions o;
+    o.method = method;
+    o.rtol = 1e-12;
+    o.atol = 1e-14;
+    o.controller_period = Ts;
+    o.rk4_step = 0.01;
+    calls = 0;
+    const auto r = sim::simulate(rhs, x0, 0.0, sim::outputGrid(0.0, T, 0.25), o);
+    CHECK(calls == N);
+    CHECK(r.stats.controller_calls == N);
+    CHECK(rhs.controllerCalls() == N);
+    if (method != sim::Method::Rk4) CHECK(r.stats.restarts == N - 1);
+    // RK4 is exact on the piecewise quadratic x(t); CVODE restarts at order 1 at each of the 20 samples
+    const double tol = method == sim::Method::Rk4 ? 1e-13 : 1e-9;
+    CHECK(std::abs(r.x.back()[0] - x_exact) < tol);
+    CHECK(std::abs(r.x.back()[1] - v_exact) < tol);
+    CHECK(std::abs(r.x.back()[1] - std::sin(T) / m) > 1e-3);  // not the continuous command's answer
+    // a controller period that does not divide the outputs: still ceil(T / Ts) calls
+    sim::SimulationOptions o2 = o;
+    o2.controller_period = 0.3;
+    calls = 0;
+    sim::OpenChainRhs<double> rhs2(model, u);
+    sim::simulate(rhs2, x0, 0.0, sim::outputGrid(0.0, T, 0.25), o2);
+    CHECK(calls == 4);  // t = 0, 0.3, 0.6, 0.9
+  }
+}
+
+TEST_CASE("failures: CV_TOO_MUCH_WORK by name with the last good state") {
+  const Model<double> model = spaceRobot(1);
+  sim::OpenChainRhs<double> rhs(model);
+  const VectorX<double> x0 = spaceRobotState(model);
+  sim::SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  o.max_steps = 20;
+  bool thrown = false;
+  try {
+    sim::simulateCvode(rhs, x0, 0.0, {1.0}, o);
+  } catch (const sim::SimulationError& e) {
+    thrown = true;
+    WARN(e.what());
+    CHECK(e.flag() == CV_TOO_MUCH_WORK);
+    CHECK(e.flagName() == "CV_TOO_MUCH_WORK");
+    CHECK(std::string(e.what()).find("CV_TOO_MUCH_WORK") != std::string::npos);
+    REQUIRE(e.time() > 0);
+    CHECK(e.time() < 1.0);
+    REQUIRE(e.lastGoodState().size() == x0.size());
+    CHECK(e.lastGoodState().allFinite());
+    CHECK(e.partialResult().stats.steps == 20);
+    CHECK(e.partialResult().t.size() == 1);  // the initial state only
+    // the state kept is the solution at the time reported
+    sim::SimulationOptions tight = o;
+    tight.max_steps = 100000;
+    const auto r = sim::simulateCvode(rhs, x0, 0.0, {e.time()}, tight);
+    CHECK(stateError(model, e.lastGoodState(), r.x.back()) < 1e-8);
+  }
+  CHECK(thrown);
+}
+
+TEST_CASE("failures: a NaN right-hand side is returned as recoverable, then reported with the last good state") {
+  const Model<double> model = freeBody();
+  const double t_bad = 0.17;
+  const sim::Controller<double> bad = [t_bad](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
+    if (t > t_bad) tau[2] = NAN;  // a NaN torque about z from t_bad on
+  };
+  sim::OpenChainRhs<double> rhs(model, bad);
+  VectorX<double> q(7), v(6);
+  q << 0, 0, 0, 0, 0, 0, 1;
+  v << 0.1, 0.2, 0.3, 0.1, 0, 0;
+  const VectorX<double> x0 = sim::makeState(model, q, v);
+  for (const sim::Method method : {sim::Method::Adams, sim::Method::Bdf}) {
+    CAPTURE(sim::toString(method));
+    sim::SimulationOptions o;
+    o.method = method;
+    bool thrown = false;
+    try {
+      sim::simulateCvode(rhs, x0, 0.0, sim::outputGrid(0.0, 0.5, 0.05), o);
+    } catch (const sim::SimulationError& e) {
+      thrown = true;
+      WARN(sim::toString(method) << ": " << e.what());
+      CHECK(e.flag() < 0);
+      CHECK(e.flagName() == (method == sim::Method::Adams ? "CV_CONV_FAILURE" : "CV_RHSFUNC_FAIL"));
+      CHECK(e.time() <= t_bad);
+      CHECK(e.time() > t_bad - 0.05);
+      CHECK(std::string(e.what()).find("not finite") != std::string::npos);
+      CHECK(e.lastGoodState().allFinite());
+      CHECK(e.partialResult().stats.recoverable_rhs_failures > 0);  // returned as recoverable first
+      CHECK(e.partialResult().stats.recoverable_rhs_failures <= o.max_recoverable_failures + 1);
+      CHECK(e.partialResult().t.size() == 4);  // t = 0, 0.05, 0.1, 0.15
+    }
+    CHECK(thrown);
+  }
+}
+
+TEST_CASE("failures: an exception in the controller crosses no C frame; it comes back nested in SimulationError") {
+  const Model<double> model = freeBody();
+  const sim::Controller<double> broken = [](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>&) {
+    if (t > 0.2) throw std::logic_error("controller broke");
+  };
+  sim::OpenChainRhs<double> rhs(model, broken);
+  VectorX<double> q(7), v(6);
+  q << 0, 0, 0, 0, 0, 0, 1;
+  v << 0.1, 0.2, 0.3, 0.1, 0, 0;
+  const VectorX<double> x0 = sim::makeState(model, q, v);
+  for (const sim::Method method : {sim::Method::Adams, sim::Method::Bdf, sim::Method::Rk4}) {
+    CAPTURE(sim::toString(method));
+    sim::SimulationOptions o;
+    o.method = method;
+    o.rk4_step = 0.01;
+    bool thrown = false, nested = false;
+    try {
+      sim::simulate(rhs, x0, 0.0, {0.1, 0.5}, o);
+    } catch (const sim::SimulationError& e) {
+      thrown = true;
+      CHECK(std::string(e.what()).find("controller broke") != std::string::npos);
+      // CVODE's flag: Adams' fixed-point iteration counts the failed evaluation as a convergence failure
+      if (method == sim::Method::Adams) CHECK(e.flagName() == "CV_CONV_FAILURE");
+      if (method == sim::Method::Bdf) CHECK(e.flagName() == "CV_RHSFUNC_FAIL");
+      if (method == sim::Method::Rk4) CHECK(e.flagName() == "RK4_RHS_EXCEPTION");
+      CHECK(e.partialResult().stats.steps < 1000);  // failed at once, no creeping toward t = 0.2
+      CHECK(e.time() <= 0.2 + 1e-12);
+      CHECK(e.time() > 0.1);
+      CHECK(e.lastGoodState().allFinite());
+      CHECK(e.partialResult().t.size() == 2);  // t = 0 and 0.1
+      try {
+        std::rethrow_if_nested(e);
+      } catch (const std::logic_error& inner) {
+        nested = std::string(inner.what()) == "controller broke";
+      }
+    }
+    CHECK(thrown);
+    CHECK(nested);
+  }
+  // a sampled controller runs outside CVODE's frames: the same error, its own flag name
+  sim::SimulationOptions o;
+  o.controller_period = 0.05;
+  bool nested = false;
+  try {
+    sim::simulateCvode(rhs, x0, 0.0, {0.1, 0.5}, o);
+  } catch (const sim::SimulationError& e) {
+    CHECK(e.flagName() == "CONTROLLER_EXCEPTION");
+    CHECK(e.time() == Approx(0.25).margin(1e-15));  // the first sample after t = 0.2
+    CHECK(e.lastGoodState().allFinite());
+    try {
+      std::rethrow_if_nested(e);
+    } catch (const std::logic_error& inner) {
+      nested = std::string(inner.what()) == "controller broke";
+    }
+  }
+  CHECK(nested);
+}
+
+TEST_CASE("closed chain: the 2-arm space robot holding an object keeps its grasps (Baumgarte), Adams rtol 1e-10") {
+  const Model<double> model = spaceRobot(2);
+  const RigidObject<double> obj{20.0, Vector3<double>(0.01, -0.02, 0.03), Vector3<double>(0.5, 0.6, 0.7).asDiagonal()};
+  const VectorX<double> x0 = spaceRobotState(model);
+  VectorX<double> q = x0.head(model.nq()), v = 0.5 * x0.tail(model.nv());  // half speed: fewer steps under ASan
+  // grasp 0 fixes the object on arm 1; grasp 1 is placed where that object is at q: a closed state
+  Data<double> data(model);
+  forwardKinematics(model, data, q);
+  const Frame<double>& f0 = model.frame(model.frameId("arm1_ee"));
+  const Frame<double>& f1 = model.frame(model.frameId("arm2_ee"));
+  const Transform<double> P0 = Transform<double>::translation(Vector3<double>(0, 0, 0.1));
+  const Transform<double> X_o = P0 * (f0.placement * data.X_world[f0.body]);
+  const Transform<double> P1 = X_o * (f1.placement * data.X_world[f1.body]).inverse();
+  const CooperativeSystem<double> sys(model, obj, {{model.frameId("arm1_ee"), P0}, {model.frameId("arm2_ee"), P1}});
+  GraspConstraintWorkspace<double> gw(sys);
+  projectVelocity(sys, data, gw, q, v);
+  REQUIRE(gw.velocity_residual < 1e-12);
+  graspErrors(sys, data, gw, q, v);
+  REQUIRE(largestGraspPoseMismatch(gw) < 1e-12);
+
+  // internal torques only (no base wrench): the momentum of robot and object is kept
+  const sim::Controller<double> stir = [](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
+    for (Index k = 6; k < tau.size(); ++k) tau[k] = 0.1 * std::sin(3.0 * t + double(k));
+  };
+  sim::ClosedChainRhs<double> rhs(sys, stir, /*kp=*/100.0, /*kd=*/20.0);
+  sim::SimulationOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  const auto r = sim::simulateCvode(rhs, sim::makeState(model, q, v), 0.0, sim::outputGrid(0.0, 1.0, 0.25), o);
+  const auto totalMomentum = [&](const VectorX<double>& x) {
+    VectorX<double> qq = x.head(model.nq());
+    sim::normalizeQuaternions(model, qq);
+    forwardKinematics(model, data, qq, VectorX<double>(x.tail(model.nv())));
+    Force<double> h = spatialMomentum(model, data);
+    const RigidInertia<double> Mo = obj.spatialInertia();
+    h += sys.objectPlacement(data, 0).applyTranspose(Mo * sys.objectTwist(data, 0));
+    return h;
+  };
+  const Force<double> h0 = totalMomentum(r.x.front());
+  double e_pos = 0, e_rot = 0, e_vel = 0, dh = 0;
+  for (const auto& x : r.x) {
+    VectorX<double> qq = x.head(model.nq());
+    sim::normalizeQuaternions(model, qq);
+    graspErrors(sys, data, gw, qq, VectorX<double>(x.tail(model.nv())));
+    double p = 0, a = 0;
+    largestGraspPoseMismatch(gw, &p, &a);
+    e_pos = std::max(e_pos, p);
+    e_rot = std::max(e_rot, a);
+    e_vel = std::max(e_vel, gw.vel_error.cwiseAbs().maxCoeff());
+    dh = std::max(dh, (totalMomentum(x).data - h0.data).norm() / h0.data.norm());
+  }
+  WARN("closed chain, 1 s: grasp position error " << e_pos << " m, rotation " << e_rot << " rad, twist " << e_vel
+                                                  << ", momentum drift " << dh << "; steps " << r.stats.steps
+                                                  << ", RHS evaluations " << r.stats.rhs_evals << ", wall "
+                                                  << r.stats.wall_time_s << " s");
+  CHECK(e_pos < 1e-9);
+  CHECK(e_rot < 1e-9);
+  CHECK(e_vel < 1e-8);
+  CHECK(dh < 1e-8);
+  CHECK(!rhs.workspace().singular);
+}
