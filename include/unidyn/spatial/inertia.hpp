@@ -118,27 +118,8 @@ struct RigidInertia {
   RigidInertia<T> cast() const { return RigidInertia<T>(T(mass), h.template cast<T>(), I.template cast<T>()); }
 };
 
-/// X^T I X for a general symmetric 6×6 inertia I given in B-coordinates (articulated inertias): the same inertia
-/// in A-coordinates. Block form, with I = [A B; B^T C] and E, r of X_AB: rotate (A', B', C' = E^T · E), then
-///   [A' − B' r̃ + r̃ B'^T − r̃ C' r̃,  B' + r̃ C';  ·,  C'].
-template <typename S>
-Matrix6<S> transformInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I) {
-  const Matrix3<S> Et = X_AB.E.transpose();
-  const Matrix3<S> A = Et * I.template topLeftCorner<3, 3>() * X_AB.E;
-  const Matrix3<S> B = Et * I.template topRightCorner<3, 3>() * X_AB.E;
-  const Matrix3<S> C = Et * I.template bottomRightCorner<3, 3>() * X_AB.E;
-  const Matrix3<S> rx = skew<S>(X_AB.r);
-  const Matrix3<S> rC = rx * C;
-  const Matrix3<S> Br = B * rx;
-  Matrix6<S> out;
-  out.template topLeftCorner<3, 3>() = A - Br - Br.transpose() - rC * rx;
-  out.template topRightCorner<3, 3>() = B + rC;
-  out.template bottomLeftCorner<3, 3>() = (B + rC).transpose();
-  out.template bottomRightCorner<3, 3>() = C;
-  return out;
-}
-
-/// out += X^T I X (transformInertiaBack, accumulated: aba's I^A_λ += X_up^T I^a X_up), element by element. Per
+/// out += X^T I X for a general symmetric 6×6 inertia I given in B-coordinates (articulated inertias): the same
+/// inertia in A-coordinates, accumulated (aba's I^A_λ += X_up^T I^a X_up), element by element. Per
 /// 3 × 3 block it rotates (T = block E, then E^T T: the diagonal blocks' upper triangles only) and then shifts with
 /// cross products, Y = B' + r̃ C' and A' + r̃ B'^T + Y r̃^T, about 190 multiply-adds against 300 for the block
 /// products; I need only be symmetric in its diagonal blocks' use (both triangles of out are written).
@@ -182,6 +163,14 @@ void addTransformedInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I, Ma
       out(3 + i, 3 + c) += Cp[i][c];
     }
   }
+}
+
+/// X^T I X (addTransformedInertiaBack into a zero matrix).
+template <typename S>
+Matrix6<S> transformInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I) {
+  Matrix6<S> out = Matrix6<S>::Zero();
+  addTransformedInertiaBack(X_AB, I, out);
+  return out;
 }
 
 /// Bias force b = V ×* (M V) (the paper's (d/dt M) V).
