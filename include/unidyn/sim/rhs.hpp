@@ -37,13 +37,28 @@ using ExternalWrenches =
 
 namespace detail {
 
-// The part every right-hand side shares: the normalised q, v, the command (continuous or held) and the count of
-// controller calls.
+// The part every right-hand side shares, as its base: the normalised q, v, the command (continuous or held), the
+// count of controller calls, and the drivers' interface to them (public); the derived classes' evaluations read
+// the protected part.
 template <typename S>
 class CommandStage {
  public:
+  /// Sample the controller at (t, x) and hold its command (sampled mode; the drivers call it at each sample).
+  template <typename X>
+  void sample(S t, const Eigen::MatrixBase<X>& x) {
+    loadState(x);
+    command(t);
+  }
+  void setSampled(bool on) { sampled_ = on; }
+  bool sampled() const { return sampled_; }
+  long controllerCalls() const { return calls_; }
+  void resetControllerCalls() { calls_ = 0; }
+  /// The command used by the last evaluation (or held since the last sample).
+  const VectorX<S>& command() const { return tau_; }
+
+ protected:
   CommandStage(const Model<S>& model, Controller<S> controller)
-      : model_(&model),
+      : stage_model_(&model),
         controller_(std::move(controller)),
         q_(VectorX<S>::Zero(model.nq())),
         v_(VectorX<S>::Zero(model.nv())),
@@ -52,27 +67,20 @@ class CommandStage {
   // q_ ← normalised q of x, v_ ← v of x, and the command at (t, x) unless it is held.
   template <typename X>
   void load(S t, const Eigen::MatrixBase<X>& x) {
-    q_ = x.head(model_->nq());
-    v_ = x.tail(model_->nv());
-    normalizeQuaternions(*model_, q_);  // a zero quaternion gives NaN, which the drivers catch
+    loadState(x);
     if (!sampled_) command(t);
   }
-  template <typename X>
-  void sample(S t, const Eigen::MatrixBase<X>& x) {
-    q_ = x.head(model_->nq());
-    v_ = x.tail(model_->nv());
-    normalizeQuaternions(*model_, q_);
-    command(t);
-  }
-  void setSampled(bool on) { sampled_ = on; }
-  bool sampled() const { return sampled_; }
-  long controllerCalls() const { return calls_; }
-  void resetControllerCalls() { calls_ = 0; }
   const VectorX<S>& q() const { return q_; }
   const VectorX<S>& v() const { return v_; }
   const VectorX<S>& tau() const { return tau_; }
 
  private:
+  template <typename X>
+  void loadState(const Eigen::MatrixBase<X>& x) {
+    q_ = x.head(stage_model_->nq());
+    v_ = x.tail(stage_model_->nv());
+    normalizeQuaternions(*stage_model_, q_);  // a zero quaternion gives NaN, which the drivers catch
+  }
   void command(S t) {
     tau_.setZero();
     if (controller_) {
@@ -80,7 +88,7 @@ class CommandStage {
       ++calls_;
     }
   }
-  const Model<S>* model_;
+  const Model<S>* stage_model_;
   Controller<S> controller_;
   VectorX<S> q_, v_, tau_;
   bool sampled_ = false;
@@ -91,15 +99,15 @@ class CommandStage {
 
 /// ẋ of an open-chain system: [q̇ from v; forwardDynamics(q, v, τ_cmd, fext)].
 template <typename S>
-class OpenChainRhs {
+class OpenChainRhs : public detail::CommandStage<S> {
  public:
   using Scalar = S;
 
   /// model must outlive the object.
   explicit OpenChainRhs(const Model<S>& model, Controller<S> controller = {}, ExternalWrenches<S> wrenches = {})
-      : model_(&model),
+      : detail::CommandStage<S>(model, std::move(controller)),
+        model_(&model),
         data_(model),
-        stage_(model, std::move(controller)),
         wrenches_(std::move(wrenches)),
         fext_(static_cast<size_t>(model.bodies()), Force<S>::Zero()) {}
 
@@ -112,30 +120,20 @@ class OpenChainRhs {
   void operator()(S t, const Eigen::MatrixBase<X>& x, const Eigen::MatrixBase<Xd>& xdot_) {
     auto& xdot = const_cast<Eigen::MatrixBase<Xd>&>(xdot_);
     const Index nq = model_->nq(), nv = model_->nv();
-    stage_.load(t, x);
+    this->load(t, x);
     const std::vector<Force<S>>* fext = nullptr;
     if (wrenches_) {
       for (auto& f : fext_) f = Force<S>::Zero();
-      wrenches_(t, stage_.q(), stage_.v(), fext_);
+      wrenches_(t, this->q(), this->v(), fext_);
       fext = &fext_;
     }
-    configurationRate(*model_, x.head(nq), stage_.v(), xdot.head(nq));
-    xdot.tail(nv) = forwardDynamics(*model_, data_, stage_.q(), stage_.v(), stage_.tau(), fext);
+    configurationRate(*model_, x.head(nq), this->v(), xdot.head(nq));
+    xdot.tail(nv) = forwardDynamics(*model_, data_, this->q(), this->v(), this->tau(), fext);
   }
-
-  template <typename X>
-  void sample(S t, const Eigen::MatrixBase<X>& x) { stage_.sample(t, x); }
-  void setSampled(bool on) { stage_.setSampled(on); }
-  bool sampled() const { return stage_.sampled(); }
-  long controllerCalls() const { return stage_.controllerCalls(); }
-  void resetControllerCalls() { stage_.resetControllerCalls(); }
-  /// The command used by the last evaluation (or held since the last sample).
-  const VectorX<S>& command() const { return stage_.tau(); }
 
  private:
   const Model<S>* model_;
   Data<S> data_;
-  detail::CommandStage<S> stage_;
   ExternalWrenches<S> wrenches_;
   std::vector<Force<S>> fext_;
 };
@@ -144,13 +142,13 @@ class OpenChainRhs {
 /// Baumgarte gains kp (1/s²), kd (1/s) on the grasp errors (cooperative/workspace.hpp). The object is no state of
 /// its own: grasp 0 carries it. closedChainForwardDynamics takes no external wrenches on the robot's bodies.
 template <typename S>
-class ClosedChainRhs {
+class ClosedChainRhs : public detail::CommandStage<S> {
  public:
   using Scalar = S;
 
   /// system (and its robot Model) must outlive the object.
   ClosedChainRhs(const CooperativeSystem<S>& system, Controller<S> controller = {}, S kp = S(0), S kd = S(0))
-      : sys_(&system), data_(system.robot()), ws_(system), stage_(system.robot(), std::move(controller)) {
+      : detail::CommandStage<S>(system.robot(), std::move(controller)), sys_(&system), data_(system.robot()), ws_(system) {
     ws_.settings.kp = kp;
     ws_.settings.kd = kd;
   }
@@ -168,24 +166,15 @@ class ClosedChainRhs {
     auto& xdot = const_cast<Eigen::MatrixBase<Xd>&>(xdot_);
     const Model<S>& model = sys_->robot();
     const Index nq = model.nq(), nv = model.nv();
-    stage_.load(t, x);
-    configurationRate(model, x.head(nq), stage_.v(), xdot.head(nq));
-    xdot.tail(nv) = closedChainForwardDynamics(*sys_, data_, ws_, stage_.q(), stage_.v(), stage_.tau());
+    this->load(t, x);
+    configurationRate(model, x.head(nq), this->v(), xdot.head(nq));
+    xdot.tail(nv) = closedChainForwardDynamics(*sys_, data_, ws_, this->q(), this->v(), this->tau());
   }
-
-  template <typename X>
-  void sample(S t, const Eigen::MatrixBase<X>& x) { stage_.sample(t, x); }
-  void setSampled(bool on) { stage_.setSampled(on); }
-  bool sampled() const { return stage_.sampled(); }
-  long controllerCalls() const { return stage_.controllerCalls(); }
-  void resetControllerCalls() { stage_.resetControllerCalls(); }
-  const VectorX<S>& command() const { return stage_.tau(); }
 
  private:
   const CooperativeSystem<S>* sys_;
   Data<S> data_;
   ClosedChainWorkspace<S> ws_;
-  detail::CommandStage<S> stage_;
 };
 
 }  // namespace unidyn::sim
