@@ -213,9 +213,10 @@ TEST_CASE("passive force laws", "[dynamics]") {
   CHECK(d.tau_passive[6] == Approx(-0.5 * v[6] - 50.0 * (q[7] - 0.2)).epsilon(1e-14));
   CHECK(d.tau_passive[7] == pres[7]);
   CHECK(d.tau_passive[8] == 0.0);  // active
-  // the base spring acts on the proper SE(3) error from the rest pose
+  // the base spring acts on the proper SE(3) error from the rest pose, through J_r⁻ᵀ (the gradient of ½ Δxᵀ Kb Δx)
   const Vector6<S> dx = difference(m, m.restConfiguration(), q).head<6>();
-  CHECK(relErr(Vector6<S>(d.tau_passive.head<6>()), Vector6<S>(-Db * v.head<6>() - Kb * dx)) < 1e-14);
+  const Vector6<S> fb = -Db * v.head<6>() - rightJacobianInverseSE3<S>(dx).transpose() * (Kb * dx);
+  CHECK(relErr(Vector6<S>(d.tau_passive.head<6>()), fb) < 1e-14);
   // at the rest pose with no velocity the springs are relaxed
   passiveForces(m, d, m.restConfiguration(), VectorX<S>::Zero(m.nv()), VectorX<S>::Zero(m.nv()));
   CHECK(d.tau_passive.norm() == 0.0);
@@ -260,4 +261,68 @@ TEST_CASE("staged entry points: the passive laws and the tree recursions in one 
     const VectorX<S> qdd0 = forwardDynamics(m, d, q, v, cmd);
     CHECK(std::abs(inverseDynamics(m, d, q, v, qdd0)[m.vIndex(5)]) < 1e-9 * (1 + cmd.norm()));
   }
+}
+
+TEST_CASE("spring forces are the exact gradient of the spring potential: coupled Kb, spherical, free, planar", "[dynamics]") {
+  test::RandomTree<S> r(1800);
+  ModelBuilder<S> b;
+  b.setBase("base", r.inertia(), BaseMode::Flexible);
+  b.addBody("l1", "base", "j1", Joint<S>::spherical(), r.transform(), r.inertia());
+  b.addBody("l2", "l1", "j2", Joint<S>::free(), r.transform(), r.inertia());
+  b.addBody("l3", "l2", "j3", Joint<S>::planar(), r.transform(), r.inertia());
+  b.addBody("l4", "l3", "j4", Joint<S>::revolute(r.unit()), r.transform(), r.inertia());
+  Matrix6<S> A = Matrix6<S>::NullaryExpr([&] { return r.uniform(-1, 1); });
+  const Matrix6<S> Kb = 100 * (A * A.transpose() + 0.5 * Matrix6<S>::Identity());  // SPD, coupled, not isotropic
+  b.setBaseSpring(Kb, Matrix6<S>::Identity(), Transform<S>::fromPose(r.rotation(), r.vec()));
+  const std::vector<std::vector<S>> K = {{20, 50, 90}, {10, 30, 60, 200, 400, 700}, {150, 300, 40}, {25}};
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < static_cast<int>(K[i].size()); ++k)
+      b.setForceLaw("j" + std::to_string(i + 1), ForceLaw::SpringDamper, K[i][k], 0.3, k);
+  const Model<S> m = b.build();
+  Data<S> d(m);
+  const VectorX<S> zero = VectorX<S>::Zero(m.nv());
+  double e_new = 0, e_old[5] = {1e9, 1e9, 1e9, 1e9, 1e9};  // worst new mismatch; the old law's smallest per joint
+  for (int n = 0; n < 5; ++n) {
+    // random and small displacements from the rest configuration
+    const VectorX<S> q = n < 3 ? r.config(m) : integrate(m, m.restConfiguration(), VectorX<S>(0.2 * r.velocity(m)));
+    passiveForces(m, d, q, zero, zero);  // v = 0: the springs alone
+    VectorX<S> g(m.nv());  // −∂U/∂v_k along q ⊕ h e_k, 4th-order central differences
+    const S h = 1e-3;
+    for (Index k = 0; k < m.nv(); ++k) {
+      const auto U = [&](S e) { return springPotentialEnergy(m, integrate(m, q, VectorX<S>(e * VectorX<S>::Unit(m.nv(), k)))); };
+      g[k] = -(-U(2 * h) + 8 * U(h) - 8 * U(-h) + U(-2 * h)) / (12 * h);
+    }
+    e_new = std::max(e_new, relErr(d.tau_passive, g));
+    // the old law −K Δx, joint by joint
+    const VectorX<S> dx = difference(m, m.restConfiguration(), q);
+    VectorX<S> old = -(m.stiffness().array() * dx.array()).matrix();
+    old.head<6>() = -Kb * dx.head<6>();
+    const Index at[6] = {0, 6, 9, 15, 18, 19};
+    for (int i = 0; i < 5; ++i) {
+      const Index a = at[i], len = at[i + 1] - a;
+      const double e = relErr(VectorX<S>(old.segment(a, len)), VectorX<S>(g.segment(a, len)));
+      e_old[i] = std::min(e_old[i], e);
+    }
+    CHECK(d.tau_passive[18] == old[18]);  // revolute: exact already, unchanged
+  }
+  WARN("spring force vs −∂U/∂q: " << e_new << "; the old −K Δx's smallest mismatch: base " << e_old[0] << ", spherical "
+                                  << e_old[1] << ", free " << e_old[2] << ", planar " << e_old[3] << ", revolute " << e_old[4]);
+  CHECK(e_new < 1e-10);
+  for (int i = 0; i < 4; ++i) CHECK(e_old[i] > 1e-3);
+  CHECK(e_old[4] < 1e-10);
+  // even an isotropic base stiffness diag(kr 1, kt 1) needs the Jacobian on SE(3) (its ω × v coupling)
+  const Vector6<S> dx = (Vector6<S>() << 0.3, -0.2, 0.5, 0.4, 0.1, -0.3).finished();
+  Vector6<S> Kiso;
+  Kiso << 100, 100, 100, 1000, 1000, 1000;
+  Vector6<S> grad;
+  const Transform<S> X = expSE3<S>(dx);
+  for (int k = 0; k < 6; ++k) {
+    const auto U = [&](S e) {
+      const Vector6<S> x = logSE3<S>(expSE3<S>(Vector6<S>(e * Vector6<S>::Unit(k))) * X);
+      return x.dot(Kiso.asDiagonal() * x) / 2;
+    };
+    grad[k] = (-U(2e-3) + 8 * U(1e-3) - 8 * U(-1e-3) + U(-2e-3)) / 12e-3;
+  }
+  CHECK(relErr(Vector6<S>(rightJacobianInverseSE3<S>(dx).transpose() * Kiso.asDiagonal() * dx), grad) < 1e-10);
+  CHECK(relErr(Vector6<S>(Kiso.asDiagonal() * dx), grad) > 1e-2);
 }

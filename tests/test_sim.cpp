@@ -510,3 +510,113 @@ TEST_CASE("closed chain: the 2-arm space robot holding an object keeps its grasp
   CHECK(dh < 1e-8);
   CHECK(!rhs.workspace().singular);
 }
+
+namespace {
+// Total energy T + U (gravity and springs) of the state x.
+double totalEnergy(const Model<double>& model, Data<double>& data, const VectorX<double>& x) {
+  VectorX<double> q = x.head(model.nq());
+  sim::normalizeQuaternions(model, q);
+  forwardKinematics(model, data, q, VectorX<double>(x.tail(model.nv())));
+  return kineticEnergy(model, data) + potentialEnergy(model, data, q);
+}
+
+// The former spring law −K (q ⊖ q₀), −Kb Δxb (no Jacobian), as a command on top of the model's own springs.
+sim::Controller<double> formerSpringLaw(const Model<double>& model) {
+  auto data = std::make_shared<Data<double>>(model);
+  return [&model, data](double, const VectorX<double>& q, const VectorX<double>&, VectorX<double>& tau) {
+    const VectorX<double> zero = VectorX<double>::Zero(model.nv()), dx = difference(model, model.restConfiguration(), q);
+    passiveForces(model, *data, q, zero, zero);  // the springs alone (the runs have no dampers)
+    tau = -(model.stiffness().array() * dx.array()).matrix() - data->tau_passive;
+    if (model.baseMode() == BaseMode::Flexible) tau.head<6>() = -model.baseStiffness() * dx.head<6>() - data->tau_passive.head<6>();
+  };
+}
+
+struct Conservation {
+  double energy = 0, momentum = 0, wall = 0;
+  long steps = 0;
+};
+
+// Adams rtol 1e-10 for T seconds, sampled every 0.1 s: the largest relative energy (and momentum) change.
+Conservation runConservation(const Model<double>& model, const VectorX<double>& x0, double T,
+                             sim::Controller<double> u = {}) {
+  sim::OpenChainRhs<double> rhs(model, std::move(u));
+  sim::SimulationOptions o;
+  o.method = sim::Method::Adams;
+  o.rtol = 1e-10;
+  o.atol = 1e-12;
+  const auto r = sim::simulate(rhs, x0, 0.0, sim::outputGrid(0.0, T, 0.1), o);
+  REQUIRE(r.t.back() == T);
+  Data<double> data(model);
+  const double E0 = totalEnergy(model, data, x0);
+  const Force<double> h0 = spatialMomentum(model, data);
+  Conservation c;
+  for (const auto& x : r.x) {
+    c.energy = std::max(c.energy, std::abs(totalEnergy(model, data, x) - E0) / E0);
+    c.momentum = std::max(c.momentum, (spatialMomentum(model, data).data - h0.data).norm() / h0.data.norm());
+  }
+  c.wall = r.stats.wall_time_s;
+  c.steps = r.stats.steps;
+  return c;
+}
+}  // namespace
+
+// Small hand-built models: 10 s at rtol 1e-10 with the 1-arm space robot takes ~3 minutes per run under ASan + UBSan.
+TEST_CASE("flexible base, coupled SPD Kb, no damping: Adams keeps the energy T + ½ Δxᵀ Kb Δx for 10 s") {
+  // a 500 kg base (unequal principal moments, COM off its origin) on a coupled spring, carrying an unactuated boom
+  test::RandomTree<double> rt(21);
+  const Matrix6<double> A = Matrix6<double>::NullaryExpr([&] { return rt.uniform(-1, 1); });
+  Vector6<double> scale;
+  scale << 20, 20, 20, 55, 55, 55;  // ~400 N m/rad and ~3000 N/m: periods of a few seconds
+  const Matrix6<double> Kb = scale.asDiagonal() * (A * A.transpose() + 0.3 * Matrix6<double>::Identity()) * scale.asDiagonal();
+  ModelBuilder<double> b;
+  b.setBase("base", RigidInertia<double>::fromMassComInertia(500.0, Vector3<double>(0.02, -0.03, 0.01), Vector3<double>(60, 80, 100).asDiagonal()),
+            BaseMode::Flexible);
+  b.setBaseSpring(Kb, Matrix6<double>::Zero());
+  b.addBody("boom", "base", "boom_joint", Joint<double>::revolute(Vector3<double>::UnitY()), Transform<double>::translation(Vector3<double>(0, 0.5, 0)),
+            RigidInertia<double>::fromMassComInertia(20.0, Vector3<double>(0, 0, 0.4), Vector3<double>(0.5, 0.5, 0.1).asDiagonal()));
+  const Model<double> model = b.build();
+  VectorX<double> dq(7), v(7);
+  dq << 0.3, -0.2, 0.4, 0.2, -0.15, 0.25, 0.5;  // base turned 0.54 rad and displaced 0.35 m from its rest pose
+  v << 0.05, -0.1, 0.08, 0.02, 0.01, -0.03, 0.5;
+  const VectorX<double> x0 = sim::makeState(model, integrate(model, model.restConfiguration(), dq), v);
+  const Conservation now = runConservation(model, x0, 10.0);
+  const Conservation former = runConservation(model, x0, 1.0, formerSpringLaw(model));
+  WARN("flexible base, 10 s: energy drift " << now.energy << " (the former −Kb Δx law, 1 s: " << former.energy << "); steps "
+                                            << now.steps << ", wall " << now.wall << " s + " << former.wall << " s");
+  CHECK(now.energy < 1e-8);
+  CHECK(former.energy > 1e-4);
+}
+
+TEST_CASE("flexible arm: elastic revolute, spherical and free joints, free-floating, no damping: energy and momentum for 10 s") {
+  // a free-floating base, an elastic revolute link, a payload on an elastic spherical joint (unequal stiffnesses) and
+  // a tip body on an elastic free joint (6 unequal stiffnesses)
+  ModelBuilder<double> b;
+  b.setBase("base", RigidInertia<double>::fromMassComInertia(50.0, Vector3<double>(0.02, -0.03, 0.01), Vector3<double>(6, 8, 10).asDiagonal()),
+            BaseMode::FreeFloating);
+  b.addBody("link", "base", "joint", Joint<double>::revolute(Vector3<double>::UnitY()), Transform<double>::translation(Vector3<double>(0, 0.5, 0)),
+            RigidInertia<double>::fromMassComInertia(10.0, Vector3<double>(0, 0, 0.4), Vector3<double>(0.5, 0.5, 0.1).asDiagonal()));
+  b.addBody("payload", "link", "payload_joint", Joint<double>::spherical(), Transform<double>::translation(Vector3<double>(0, 0, 0.8)),
+            RigidInertia<double>::fromMassComInertia(5.0, Vector3<double>(0.02, -0.01, 0.1), Vector3<double>(0.2, 0.25, 0.3).asDiagonal()));
+  b.addBody("tip", "payload", "tip_joint", Joint<double>::free(), Transform<double>::translation(Vector3<double>(0, 0, 0.3)),
+            RigidInertia<double>::fromMassComInertia(2.0, Vector3<double>(0.01, 0.0, 0.02), Vector3<double>(0.05, 0.06, 0.07).asDiagonal()));
+  b.setForceLaw("joint", ForceLaw::SpringDamper, 20.0);
+  const double k_payload[3] = {1, 1.5, 2.2}, k_tip[6] = {0.4, 0.6, 0.8, 6, 9, 12};
+  for (int k = 0; k < 3; ++k) b.setForceLaw("payload_joint", ForceLaw::SpringDamper, k_payload[k], 0.0, k);
+  for (int k = 0; k < 6; ++k) b.setForceLaw("tip_joint", ForceLaw::SpringDamper, k_tip[k], 0.0, k);
+  const Model<double> model = b.build();
+  REQUIRE(model.nv() == 6 + 1 + 3 + 6);
+  // displaced and moving everywhere, the springs stretched by a few tenths (rad, m); the rotation errors stay below
+  // 1.9 rad (the log chart's potential jumps where a free joint's rotation error passes π)
+  VectorX<double> dq(16), v(16);
+  dq << 0.3, -0.2, 0.4, 0.2, -0.15, 0.25, 0.5, 0.5, -0.4, 0.6, 0.3, -0.25, 0.2, 0.05, -0.08, 0.06;
+  v << 0.05, -0.1, 0.08, 0.02, 0.01, -0.03, 0.5, 0.3, -0.5, 0.4, -0.4, 0.3, 0.2, 0.1, -0.1, 0.05;
+  const VectorX<double> x0 = sim::makeState(model, integrate(model, model.restConfiguration(), dq), v);
+  const Conservation now = runConservation(model, x0, 10.0);
+  const Conservation former = runConservation(model, x0, 1.0, formerSpringLaw(model));
+  WARN("flexible arm, 10 s: energy drift " << now.energy << ", momentum drift " << now.momentum << " (the former −K Δx law, 1 s: energy "
+                                           << former.energy << "); steps " << now.steps << ", wall " << now.wall << " s + "
+                                           << former.wall << " s");
+  CHECK(now.energy < 1e-8);
+  CHECK(now.momentum < 1e-8);
+  CHECK(former.energy > 1e-4);
+}

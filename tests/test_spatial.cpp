@@ -191,3 +191,88 @@ TEST_CASE("transformInertiaBack is X^T I X for a general symmetric 6x6", "[spati
     CHECK((acc - acc.transpose()).norm() == 0.0);  // both triangles from the same numbers
   }
 }
+
+namespace {
+// J_r(ξ) of SE(3) from its definition, Σ_k (−ad_ξ)^k / (k + 1)!, in long double: the reference for the closed forms.
+Matrix6<long double> rightJacobianSeries(const Vector6<double>& xi) {
+  using LD = long double;
+  const Vector6<LD> x = xi.cast<LD>();
+  Matrix6<LD> ad = Matrix6<LD>::Zero();
+  ad.topLeftCorner<3, 3>() = ad.bottomRightCorner<3, 3>() = skew<LD>(Vector3<LD>(x.head<3>()));
+  ad.bottomLeftCorner<3, 3>() = skew<LD>(Vector3<LD>(x.tail<3>()));
+  Matrix6<LD> term = Matrix6<LD>::Identity(), sum = Matrix6<LD>::Zero();
+  for (int k = 0; k < 80; ++k) {
+    sum += term / LD(k + 1);
+    term = (-ad * term) / LD(k + 1);
+  }
+  return sum;
+}
+double maxAbs(const Matrix6<long double>& A) { return double(A.cwiseAbs().maxCoeff()); }
+}  // namespace
+
+TEST_CASE("SO(3) and SE(3) right Jacobians and their inverses: definition, finite differences, small angles", "[spatial]") {
+  test::RandomTree<double> r(8);
+  const Vector3<double> axis = Vector3<double>(0.3, -0.5, 0.8).normalized();
+  // every angle branch: 0, deep in the Taylor series, near the switch at θ = 1, the closed forms up to π
+  const double angles[] = {0.0, 1e-12, 1e-8, 1e-4, 1e-2, 0.5, 0.999999, 1.0, 1.000001, 2.0, 3.0, 3.14};  // 3.14: π − h still inside
+  double e_def = 0, e_inv = 0, e_so3 = 0, e_fd = 0, e_fd_inv = 0;
+  for (int n = 0; n < 60; ++n) {
+    const bool fixed = n < 12;
+    Vector6<double> xi;
+    xi << (fixed ? Vector3<double>(angles[n] * axis) : Vector3<double>(r.vec() * 1.8)), r.vec(-2, 2);
+    CAPTURE(xi.transpose());
+    const Vector3<double> w = xi.head<3>();
+    const Matrix6<double> J = rightJacobianSE3<double>(xi), Ji = rightJacobianInverseSE3<double>(xi);
+    const Matrix6<long double> Jref = rightJacobianSeries(xi);
+    // against the definition (long double), and inverse × Jacobian = 1: full double precision at every angle
+    e_def = std::max(e_def, maxAbs(J.cast<long double>() - Jref) / maxAbs(Jref));
+    e_inv = std::max(e_inv, maxAbs(Matrix6<long double>(Ji.cast<long double>() * Jref - Matrix6<long double>::Identity())));
+    // the SO(3) ones are the SE(3) ones' rotation blocks
+    const Matrix3<double> j = rightJacobianSO3<double>(w), ji = rightJacobianInverseSO3<double>(w);
+    e_so3 = std::max({e_so3, (j - J.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff(),
+                      (ji - Ji.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff(), (ji * j - Matrix3<double>::Identity()).cwiseAbs().maxCoeff()});
+    CHECK(J.topRightCorner<3, 3>().isZero(0.0));
+    CHECK(Ji.topRightCorner<3, 3>().isZero(0.0));
+    // central differences of exp: J_r e_k = d log(exp(ξ)⁻¹ exp(ξ + h e_k))/dh, J_r⁻¹ e_k = d log(exp(ξ) exp(h e_k))/dh
+    // (Transform products compose right to left: B * A is the pose A·B)
+    const Transform<double> X = expSE3<double>(xi), Xinv = X.inverse();
+    const double h = 1e-5;
+    for (int k = 0; k < 6; ++k) {
+      const Vector6<double> d = h * Vector6<double>::Unit(k);
+      const Vector6<double> fd = (logSE3<double>(expSE3<double>(Vector6<double>(xi + d)) * Xinv) -
+                                  logSE3<double>(expSE3<double>(Vector6<double>(xi - d)) * Xinv)) / (2 * h);
+      const Vector6<double> fd_inv = (logSE3<double>(expSE3<double>(d) * X) - logSE3<double>(expSE3<double>(Vector6<double>(-d)) * X)) / (2 * h);
+      e_fd = std::max(e_fd, (fd - J.col(k)).cwiseAbs().maxCoeff());
+      e_fd_inv = std::max(e_fd_inv, (fd_inv - Ji.col(k)).cwiseAbs().maxCoeff());
+      if (k < 3) {  // SO(3) alone
+        const Vector3<double> d3 = d.head<3>();
+        const Matrix3<double> Rt = expSO3<double>(w).transpose();
+        const Vector3<double> fd3 = (logSO3<double>(Matrix3<double>(Rt * expSO3<double>(Vector3<double>(w + d3)))) -
+                                     logSO3<double>(Matrix3<double>(Rt * expSO3<double>(Vector3<double>(w - d3))))) / (2 * h);
+        e_fd = std::max(e_fd, (fd3 - j.col(k)).cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  WARN("right Jacobians: vs definition " << e_def << " (relative), inverse × Jacobian − 1 " << e_inv << ", SO(3) vs SE(3) blocks "
+                                       << e_so3 << ", vs central differences (h = 1e-5) " << e_fd << " and " << e_fd_inv);
+  CHECK(e_def < 1e-15);
+  CHECK(e_inv < 2e-15);
+  CHECK(e_so3 < 1e-15);
+  CHECK(e_fd < 1e-9);
+  CHECK(e_fd_inv < 1e-9);
+}
+
+TEST_CASE("expSE3 and logSE3 keep full precision at small angles (regression: 3e-9 at θ = 1.01e-4)", "[spatial]") {
+  const Vector3<double> axis = Vector3<double>(0.3, -0.5, 0.8).normalized();
+  double e_exp = 0, e_log = 0;
+  for (double t : {1e-8, 0.99e-4, 1.01e-4, 3e-4, 1e-3, 1e-2, 0.1, 0.999, 1.001}) {
+    Vector6<double> xi;
+    xi << t * axis, 0.4, -0.7, 0.2;
+    const Transform<long double> Xl = expSE3<long double>(xi.cast<long double>());
+    e_exp = std::max(e_exp, double((expSE3<double>(xi).r.cast<long double>() - Xl.r).cwiseAbs().maxCoeff()));
+    e_log = std::max(e_log, double((logSE3<double>(Xl.cast<double>()).cast<long double>() - logSE3<long double>(Xl)).cwiseAbs().maxCoeff()));
+  }
+  WARN("expSE3 translation error " << e_exp << ", logSE3 error " << e_log << " (against long double)");
+  CHECK(e_exp < 5e-16);
+  CHECK(e_log < 5e-16);
+}

@@ -1,6 +1,12 @@
 #pragma once
-/// Exponential and logarithm maps of SO(3) and SE(3), for joint transforms and configuration arithmetic.
-/// A twist ξ = [ω; v] (angular first) is in body coordinates: pose(t) = pose(0) · exp(t ξ).
+/// Exponential and logarithm maps of SO(3) and SE(3), for joint transforms and configuration arithmetic, and their
+/// Jacobians. A twist ξ = [ω; v] (angular first) is in body coordinates: pose(t) = pose(0) · exp(t ξ).
+///
+/// Jacobians (right, as the body-coordinate velocities of the joints need them): exp(ξ + δ) = exp(ξ) exp(J_r(ξ) δ)
+/// to first order, so for Δx(t) = log(X₀⁻¹ X(t)) with Ẋ = X V̂ (V in body coordinates) d/dt Δx = J_r⁻¹(Δx) V. The
+/// left ones are J_l(ξ) = J_r(−ξ). With Ω = ω̃, θ = |ω|: J_r(ω) = 1 − b Ω + c Ω², J_r⁻¹(ω) = 1 + ½ Ω + γ Ω²; for
+/// SE(3) J_r(ξ) = [J_r(ω) 0; Q_r(ξ) J_r(ω)] (Barfoot, State Estimation for Robotics, §7.1.5, in our angular-first
+/// order). Coefficients near θ = 0 come from their Taylor series (below θ = 1) to keep full precision.
 
 #include <cmath>
 
@@ -9,7 +15,21 @@
 namespace unidyn {
 
 namespace detail {
-// Coefficients of Rodrigues' formula and its relatives, with Taylor series near θ = 0.
+// Σ_{m<10} (−x)^m (m + 1)^k / (2m + p)! for x = θ² < 1, k = 0 or 1 (the first omitted term is < 1e-19 of the sum).
+template <typename S>
+S rodriguesSeries(S x, int p, int k = 0) {
+  S f = S(1);
+  for (int i = 2; i <= p; ++i) f *= S(i);
+  S t = S(1) / f, sum = t;  // t = (−x)^m / (2m + p)!
+  for (int m = 1; m < 10; ++m) {
+    t *= -x / S((2 * m + p - 1) * (2 * m + p));
+    sum += k ? S(m + 1) * t : t;
+  }
+  return sum;
+}
+
+// Coefficients of Rodrigues' formula and its relatives, from θ²; Taylor series below θ = 1, where the closed forms
+// lose digits to cancellation.
 template <typename S>
 struct RodriguesCoefficients {
   S a, b, c;  // sinθ/θ, (1 − cosθ)/θ², (θ − sinθ)/θ³
@@ -17,18 +37,47 @@ struct RodriguesCoefficients {
     using std::cos;
     using std::sin;
     using std::sqrt;
-    if (theta2 < S(1e-8)) {
-      a = S(1) - theta2 / S(6);
-      b = S(0.5) - theta2 / S(24);
-      c = S(1) / S(6) - theta2 / S(120);
+    if (theta2 < S(1)) {
+      a = rodriguesSeries(theta2, 1);
+      b = rodriguesSeries(theta2, 2);
+      c = rodriguesSeries(theta2, 3);
     } else {
-      const S t = sqrt(theta2);
+      const S t = sqrt(theta2), h = sin(t / S(2));
       a = sin(t) / t;
-      b = (S(1) - cos(t)) / theta2;
+      b = S(2) * h * h / theta2;
       c = (t - sin(t)) / (theta2 * t);
     }
   }
 };
+
+// The further coefficients of the Jacobians: Q_r's d and e (Barfoot's third and fourth), and γ of J_r⁻¹.
+template <typename S>
+struct JacobianCoefficients : RodriguesCoefficients<S> {
+  S d, e, gamma;  // (θ² + 2cosθ − 2)/(2θ⁴), (2θ − 3 sinθ + θ cosθ)/(2θ⁵), (1 − (θ/2) cot(θ/2))/θ²
+  explicit JacobianCoefficients(S theta2) : RodriguesCoefficients<S>(theta2) {
+    using std::cos;
+    using std::sin;
+    using std::sqrt;
+    if (theta2 < S(1)) {
+      d = rodriguesSeries(theta2, 4);
+      e = rodriguesSeries(theta2, 5, 1);
+      gamma = rodriguesSeries(theta2, 4, 1) / this->b;  // ((2 − 2cosθ − θ sinθ)/θ⁴) / (2b)
+    } else {
+      const S t = sqrt(theta2), h = sin(t / S(2)), s = sin(t);
+      d = (theta2 - S(4) * h * h) / (S(2) * theta2 * theta2);
+      e = (S(2) * t - S(3) * s + t * cos(t)) / (S(2) * theta2 * theta2 * t);
+      gamma = (S(4) * h * h - t * s) / (S(4) * h * h * theta2);  // singular at θ = 2π, beyond log's range
+    }
+  }
+};
+
+// Q_r(ξ), the lower-left block of the SE(3) right Jacobian: Barfoot's Q_l(−ξ).
+template <typename S>
+Matrix3<S> rightJacobianQSE3(const Vector6<S>& xi, const JacobianCoefficients<S>& k) {
+  const Matrix3<S> W = skew<S>(Vector3<S>(xi.template head<3>())), V = skew<S>(Vector3<S>(xi.template tail<3>()));
+  const Matrix3<S> WV = W * V, VW = V * W, WVW = WV * W, WWV = W * WV, VWW = VW * W;
+  return S(-0.5) * V + k.c * (WV + VW - WVW) + k.d * (S(3) * WVW - WWV - VWW) + k.e * (WVW * W + W * WVW);
+}
 }  // namespace detail
 
 /// Rotation matrix exp(ω̃).
@@ -67,25 +116,52 @@ Transform<S> expSE3(const Vector6<S>& xi) {
 /// Twist ξ with expSE3(ξ) = X (X seen as the pose of its target frame in its source frame).
 template <typename S>
 Vector6<S> logSE3(const Transform<S>& X) {
-  using std::cos;
-  using std::sin;
-  using std::sqrt;
   const Matrix3<S> R = X.rotationMatrix();
   const Vector3<S> w = logSO3<S>(R);
-  const S t2 = w.squaredNorm();
   const Matrix3<S> W = skew<S>(w);
-  // V^{-1} = 1 − W/2 + γ W², γ = (1 − θ sinθ / (2(1 − cosθ))) / θ²
-  S gamma;
-  if (t2 < S(1e-8)) {
-    gamma = S(1) / S(12) + t2 / S(720);
-  } else {
-    const S t = sqrt(t2);
-    gamma = (S(1) - t * sin(t) / (S(2) * (S(1) - cos(t)))) / t2;
-  }
-  const Matrix3<S> Vinv = Matrix3<S>::Identity() - S(0.5) * W + gamma * W * W;
+  const detail::JacobianCoefficients<S> k(w.squaredNorm());
+  const Matrix3<S> Vinv = Matrix3<S>::Identity() - S(0.5) * W + k.gamma * W * W;  // V⁻¹ = J_l⁻¹(ω)
   Vector6<S> xi;
   xi << w, Vinv * X.r;
   return xi;
+}
+
+// J_r(ω): exp(ω + δ) = exp(ω) exp(J_r(ω) δ) to first order, i.e. d log(exp(ω)⁻¹ exp(ω + δ))/dδ at δ = 0
+template <typename S>
+Matrix3<S> rightJacobianSO3(const Vector3<S>& w) {
+  const detail::RodriguesCoefficients<S> k(w.squaredNorm());
+  const Matrix3<S> W = skew<S>(w);
+  return Matrix3<S>::Identity() - k.b * W + k.c * W * W;
+}
+
+// J_r⁻¹(ω): d log(exp(ω) exp(δ))/dδ at δ = 0
+template <typename S>
+Matrix3<S> rightJacobianInverseSO3(const Vector3<S>& w) {
+  const detail::JacobianCoefficients<S> k(w.squaredNorm());
+  const Matrix3<S> W = skew<S>(w);
+  return Matrix3<S>::Identity() + S(0.5) * W + k.gamma * W * W;
+}
+
+// J_r(ξ) of SE(3), ξ = [ω; v]: exp(ξ + δ) = exp(ξ) exp(J_r(ξ) δ) to first order; [J_r(ω) 0; Q_r(ξ) J_r(ω)]
+template <typename S>
+Matrix6<S> rightJacobianSE3(const Vector6<S>& xi) {
+  const detail::JacobianCoefficients<S> k(xi.template head<3>().squaredNorm());
+  const Matrix3<S> W = skew<S>(Vector3<S>(xi.template head<3>()));
+  const Matrix3<S> Jw = Matrix3<S>::Identity() - k.b * W + k.c * W * W;
+  Matrix6<S> J;
+  J << Jw, Matrix3<S>::Zero(), detail::rightJacobianQSE3<S>(xi, k), Jw;
+  return J;
+}
+
+// J_r⁻¹(ξ) of SE(3): d log(exp(ξ) exp(δ))/dδ at δ = 0; [J_r⁻¹(ω) 0; −J_r⁻¹(ω) Q_r(ξ) J_r⁻¹(ω) J_r⁻¹(ω)]
+template <typename S>
+Matrix6<S> rightJacobianInverseSE3(const Vector6<S>& xi) {
+  const detail::JacobianCoefficients<S> k(xi.template head<3>().squaredNorm());
+  const Matrix3<S> W = skew<S>(Vector3<S>(xi.template head<3>()));
+  const Matrix3<S> Ji = Matrix3<S>::Identity() + S(0.5) * W + k.gamma * W * W;
+  Matrix6<S> J;
+  J << Ji, Matrix3<S>::Zero(), -(Ji * detail::rightJacobianQSE3<S>(xi, k) * Ji), Ji;
+  return J;
 }
 
 }  // namespace unidyn
