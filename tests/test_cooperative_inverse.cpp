@@ -361,6 +361,44 @@ TEST_CASE("an internal wrench changes T but not the motion") {
   }
 }
 
+TEST_CASE("a squeeze along the line through both grasps and the object's origin is internal (zero moments)") {
+  // every moment of this f_int is zero, so only its rounding is left: the check must scale it by force × lever
+  test::RandomTree<double> rt(35);
+  SpaceSystem ss(rt, BaseMode::FreeFloating, Vector3<double>::Zero());
+  Data<double> data(ss.model);
+  forwardKinematics(ss.model, data, ss.q, VectorX<double>::Zero(ss.model.nv()));
+  const auto worldToFrame = [&](const char* name) {
+    const Frame<double>& fr = ss.model.frame(ss.model.frameId(name));
+    return fr.placement * data.X_world[fr.body];
+  };
+  const Transform<double> X1 = worldToFrame("arm1_ee"), X2 = worldToFrame("arm2_ee");
+  const Transform<double> X_object(Matrix3<double>::Identity(), 0.5 * (X1.r + X2.r));  // world axes, midway
+  ss.placement0 = X_object * X1.inverse();
+  ss.build();
+  const CooperativeSystem<double>& sys = *ss.sys;
+  const Vector3<double> r0 = sys.objectToGrasp(0).r, r1 = sys.objectToGrasp(1).r;  // grasp origins, object coords
+  const Vector3<double> d = (r1 - r0).normalized();
+  REQUIRE(r0.cross(d).norm() < 1e-12 * r0.norm());  // the object's origin is on the line
+  VectorX<double> f_int(12);
+  for (Index e = 0; e < 2; ++e) {  // 100 N pushing the grasps apart, as wrenches on the object at its origin
+    Vector6<double> fo;
+    fo << Vector3<double>::Zero(), (e == 0 ? -100.0 : 100.0) * d;
+    f_int.segment<6>(6 * e) = sys.objectToGrasp(e).applyForce(Force<double>(fo)).data;  // into grasp e's coordinates
+  }
+  CooperativeInverseWorkspace<double> a(sys), b(sys);
+  const Motion<double> Vdot_o(rt.vec(), rt.vec());
+  const VectorX<double> tau_p = VectorX<double>::Zero(a.np);
+  cooperativeInverseDynamics(sys, data, a, ss.q, ss.v, Vdot_o, VectorX<double>::Zero(12), tau_p);
+  REQUIRE_NOTHROW(cooperativeInverseDynamics(sys, data, b, ss.q, ss.v, Vdot_o, f_int, tau_p));
+  CHECK(relErr(b.fe - a.fe, f_int) < 1e-12);
+  CHECK(relErr(b.qdd, a.qdd) < 1e-12);
+  // a moment of 1e-3 of force × lever is still rejected
+  VectorX<double> bad = f_int;
+  bad.segment<3>(0) += 1e-3 * 100.0 * r0.norm() * Vector3<double>::UnitX();
+  CHECK_THROWS_WITH(cooperativeInverseDynamics(sys, data, b, ss.q, ss.v, Vdot_o, bad, tau_p),
+                    Catch::Contains("f_int is not an internal wrench"));
+}
+
 TEST_CASE("the load distribution does not depend on the length unit; the Moore-Penrose split does") {
   test::RandomTree<double> rt(35);
   const double L = 1000.0;  // metres → millimetres: forces × L, moments × L², rotational inertias × L²

@@ -167,16 +167,21 @@ void prepareLoadMetric(const CooperativeSystem<S>& sys, CooperativeInverseWorksp
 }
 
 // Throws ModelError unless W^T f_int vanishes relative to the grasps' own resultants (moments and forces apart).
+// The moments' scale includes each force times the largest lever arm L (grasp origin to object origin): a squeeze
+// along a line through the object's origin has zero moments, and its rounding error (about eps |f| L) must pass.
 template <typename S, typename F>
 void checkInternalWrench(const CooperativeSystem<S>& sys, const CooperativeInverseWorkspace<S>& ws, const F& f_int) {
   Vector6<S> sum = Vector6<S>::Zero();
-  S scale_n = S(0), scale_f = S(0);
+  S scale_n = S(0), scale_f = S(0), lever = S(0);
   for (Index e = 0; e < ws.m; ++e) {
     const Force<S> fo_e = sys.objectToGrasp(e).applyTranspose(Force<S>(Vector6<S>(f_int.template segment<6>(6 * e))));
     sum += fo_e.data;
     scale_n += fo_e.angular().norm();
     scale_f += fo_e.linear().norm();
+    using std::max;
+    lever = max(lever, sys.objectToGrasp(e).r.norm());  // grasp e's origin in object coordinates
   }
+  scale_n += lever * scale_f;
   if (!sum.allFinite() || sum.template head<3>().norm() > ws.settings.internal_tolerance * scale_n ||
       sum.template tail<3>().norm() > ws.settings.internal_tolerance * scale_f)
     throw ModelError("unidyn: cooperativeInverseDynamics: f_int is not an internal wrench: its resultant on the object "
