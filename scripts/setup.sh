@@ -11,7 +11,8 @@
 #
 # Exports UNIDYN_REPO, UNIDYN_PINOCCHIO_PREFIX (the pin wheel's cmeel.prefix, holding Pinocchio's C++
 # library and CMake config), for `cmake -DUNIDYN_PINOCCHIO_PREFIX="$UNIDYN_PINOCCHIO_PREFIX"`, and
-# UNIDYN_PLOT_PYTHON (the venv's Python, with matplotlib for scripts/plot-schur.py; empty without the venv).
+# UNIDYN_PLOT_PYTHON (the venv's Python, with matplotlib for scripts/plot-schur.py and SciPy for
+# tests/cli/sim_vs_pinocchio.py; empty without the venv).
 set -euo pipefail
 
 UNIDYN_REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -50,7 +51,7 @@ else
   echo "setup.sh: warning: dpkg-query not found (not Debian?); not checking system packages" >&2
 fi
 
-# ---- Pinocchio (pin wheel) and matplotlib in a Python venv -------------------------------------------------
+# ---- Pinocchio (pin wheel), matplotlib and SciPy in a Python venv -------------------------------------------
 UNIDYN_PINOCCHIO_PREFIX=""
 UNIDYN_PLOT_PYTHON=""
 if [[ "${UNIDYN_NO_PINOCCHIO:-0}" == "1" ]]; then
@@ -70,15 +71,17 @@ else
   unidyn_setup_check='
 import sys
 from importlib.metadata import version
-import pinocchio, matplotlib
+import pinocchio, matplotlib, scipy
 sys.exit(0 if version("pin") == "4.1.0" and version("example-robot-data") == "6.0.0" and
-         version("matplotlib") == "3.11.2" else 1)'
+         version("matplotlib") == "3.11.2" and version("scipy") == "1.17.1" else 1)'
   if "$unidyn_setup_py" -c "$unidyn_setup_check" >/dev/null 2>&1; then
-    echo "setup.sh: pin 4.1.0, example-robot-data 6.0.0 and matplotlib 3.11.2 present in $unidyn_setup_venv" >&2
+    echo "setup.sh: pin 4.1.0, example-robot-data 6.0.0, matplotlib 3.11.2 and scipy 1.17.1 present in" \
+      "$unidyn_setup_venv" >&2
   else
-    echo "setup.sh: installing pin 4.1.0, example-robot-data 6.0.0 and matplotlib 3.11.2 into $unidyn_setup_venv" >&2
+    echo "setup.sh: installing pin 4.1.0, example-robot-data 6.0.0, matplotlib 3.11.2 and scipy 1.17.1 into" \
+      "$unidyn_setup_venv" >&2
     "$unidyn_setup_py" -m pip install --disable-pip-version-check pin==4.1.0 example-robot-data==6.0.0 \
-      matplotlib==3.11.2 ||
+      matplotlib==3.11.2 scipy==1.17.1 ||
       unidyn_setup_die "pip install into $unidyn_setup_venv failed"
     "$unidyn_setup_py" -c "$unidyn_setup_check" || unidyn_setup_die "pinocchio is still not importable from $unidyn_setup_venv"
   fi

@@ -1,4 +1,4 @@
-# The `unidyn` command-line tool (subcommands: info, eval, bench; later sim), and the benchmark runner that
+# The `unidyn` command-line tool (subcommands: info, eval, bench, sim), and the benchmark runner that
 # `unidyn bench` runs.
 #
 # Flags: `unidyn` gets the build type's flags only (no -march=native): it runs on any CPU of its architecture.
@@ -13,6 +13,19 @@ add_executable(unidyn_cli main.cpp info.cpp eval.cpp state.cpp scenario.cpp json
 set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
 target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)
+
+# `unidyn sim` (sim.cpp; its built-in scenarios in sim_builtin.cpp) needs the cvode component; its plot is drawn by
+# scripts/plot-sim.py, installed in share/unidyn/ and found there relative to the binary (or in the source tree)
+if(TARGET unidyn::cvode)
+  target_sources(unidyn_cli PRIVATE sim.cpp sim_builtin.cpp)
+  target_link_libraries(unidyn_cli PRIVATE unidyn::cvode)
+  file(RELATIVE_PATH _unidyn_share_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/unidyn")
+  target_compile_definitions(unidyn_cli PRIVATE UNIDYN_WITH_SIM=1
+                                                UNIDYN_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/plot-sim.py"
+                                                UNIDYN_PLOT_SCRIPT_FROM_BIN="${_unidyn_share_from_bin}"
+                                                UNIDYN_PLOT_PYTHON_DEFAULT="python3")
+  install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot-sim.py DESTINATION ${CMAKE_INSTALL_DATADIR}/unidyn COMPONENT tool)
+endif()
 
 if(TARGET unidyn_bench_suite)
   add_executable(unidyn_bench_runner bench_runner.cpp)

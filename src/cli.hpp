@@ -50,6 +50,7 @@ struct Subcommand {
 extern const Subcommand info_command;
 extern const Subcommand eval_command;
 extern const Subcommand bench_command;
+extern const Subcommand sim_command;  // built with the cvode component (UNIDYN_WITH_SIM)
 
 /// An option a subcommand accepts: `--name` alone (a flag), with a value (`--name VALUE`, `--name=VALUE`), or
 /// with several (`--name V1 V2 V3`: `count` values, never in the `=` form, and read as values even if they look

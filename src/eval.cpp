@@ -307,9 +307,9 @@ int runEval(const std::vector<std::string>& argv) {
   if (args.scenario) scenario = readScenario(args.urdf);
   const LoadedModel loaded =
       scenario ? loadScenarioRobot(*scenario, args.inertia) : loadUrdf(args.urdf, args.base, args.gravity, args.inertia);
-  const std::string urdf_path = scenario ? scenario->urdf : args.urdf;
+  const std::string urdf_path = scenario ? (scenario->urdf.empty() ? scenario->model : scenario->urdf) : args.urdf;
   const Model<double>& model = loaded.model;
-  if (scenario) scenarioGrasps(*scenario, model);  // a missing grasp frame before the state is read
+  if (scenario && scenario->closed()) scenarioGrasps(*scenario, model);  // a missing grasp frame before the state is read
   const std::vector<Index> frames = frameIds(model, args.frames);
   const State s = readState(args.state, model);
   for (const std::string& w : loaded.report.warnings) std::cerr << "unidyn eval: warning: " << urdf_path << ": " << w << "\n";
@@ -358,7 +358,7 @@ int runEval(const std::vector<std::string>& argv) {
     frames_out[name] = std::move(f);
   }
   out["frames"] = std::move(frames_out);
-  if (scenario) out["closed_chain"] = evalClosedChain(*scenario, model, s);
+  if (scenario && scenario->closed()) out["closed_chain"] = evalClosedChain(*scenario, model, s);
 
   writeJson(std::cout, out, 0);
   std::cout << "\n";

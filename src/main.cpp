@@ -15,6 +15,9 @@ using unidyn::cli::Subcommand;
 
 const std::vector<const Subcommand*>& subcommands() {
   static const std::vector<const Subcommand*> all{&unidyn::cli::info_command, &unidyn::cli::eval_command,
+#ifdef UNIDYN_WITH_SIM
+                                                 &unidyn::cli::sim_command,
+#endif
                                                  &unidyn::cli::bench_command};
   return all;
 }

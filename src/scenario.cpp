@@ -14,7 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "unidyn/io/urdf_writer.hpp"  // rpyToRotation
+#include "unidyn/io/urdf_writer.hpp"  // rpyToRotation, toUrdf
+#include "unidyn/models/space_robot.hpp"
 
 namespace unidyn::cli {
 
@@ -69,6 +70,10 @@ class Reader {
     std::ostringstream ss;
     ss << in.rdbuf();
     if (in.bad()) fail(path_, "cannot read file");
+    return parseText(ss.str());
+  }
+
+  json parseText(const std::string& text) const {
     // nlohmann keeps the last of repeated keys: a repeated key is as likely a mistake as a typo
     std::vector<std::set<std::string>> open;
     std::string repeated;
@@ -83,7 +88,7 @@ class Reader {
     };
     json j;
     try {
-      j = json::parse(ss.str(), watch);
+      j = json::parse(text, watch);
     } catch (const json::out_of_range& e) {
       fail(path_, "invalid JSON: " + jsonMessage(e) + " (numbers must be finite doubles)");
     } catch (const json::exception& e) {
@@ -143,6 +148,43 @@ class Reader {
     return m;
   }
 
+  /// An array of numbers (any length; the caller checks it against the robot, naming the key).
+  Eigen::VectorXd numbers(const json& j, const std::string& key, const std::string& expected) const {
+    if (!j.is_array()) error(key, "expected " + expected + ", got " + typeName(j));
+    Eigen::VectorXd x(static_cast<Index>(j.size()));
+    for (size_t k = 0; k < j.size(); ++k)
+      x[static_cast<Index>(k)] = number(j[k], key + "[" + std::to_string(k) + "]", "a number");
+    return x;
+  }
+
+  double positive(const json& j, const std::string& key, const std::string& unit, bool zero_ok = false) const {
+    const double x = number(j, key, std::string("a number ") + (zero_ok ? ">= 0" : "> 0") + " (" + unit + ")");
+    if (zero_ok ? !(x >= 0.0) : !(x > 0.0))
+      error(key, std::string("must be ") + (zero_ok ? ">= 0" : "> 0") + ", got " + formatNumber(x, 17));
+    return x;
+  }
+
+  /// 6 numbers (the diagonal) or 6 rows of 6, symmetric with no negative diagonal entry.
+  Matrix6<double> matrix6(const json& j, const std::string& key, const std::string& unit) const {
+    const std::string expected = "6 numbers (the diagonal) or 6 rows of 6 numbers (" + unit + ", angular first)";
+    if (!j.is_array() || (j.size() != 6)) error(key, "expected " + expected + ", got " +
+                                                     (j.is_array() ? std::to_string(j.size()) + " entries" : typeName(j)));
+    Matrix6<double> m = Matrix6<double>::Zero();
+    if (j[0].is_array()) {
+      for (size_t r = 0; r < 6; ++r) {
+        const Eigen::VectorXd row = numbers(j[r], key + "[" + std::to_string(r) + "]", "6 numbers");
+        if (row.size() != 6) error(key + "[" + std::to_string(r) + "]", "expected 6 numbers, got " + std::to_string(row.size()));
+        m.row(static_cast<Index>(r)) = row.transpose();
+      }
+      if (!m.isApprox(m.transpose(), 1e-12) && !(m - m.transpose()).isZero(1e-12)) error(key, "is not symmetric");
+    } else {
+      m.diagonal() = numbers(j, key, expected);
+    }
+    for (Index k = 0; k < 6; ++k)
+      if (m(k, k) < 0.0) error(key, "diagonal entry " + std::to_string(k) + " is negative (" + formatNumber(m(k, k), 17) + ")");
+    return m;
+  }
+
   const std::string& path() const { return path_; }
 
  private:
@@ -157,18 +199,43 @@ bool isScenarioPath(const std::string& path) {
   return ext == ".json";
 }
 
-Scenario readScenario(const std::string& path) {
-  const Reader rd(path);
-  const json j = rd.parse();
+namespace {
+
+void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim);
+
+Scenario readScenarioJson(const Reader& rd, const json& j, const std::filesystem::path& directory) {
   Scenario s;
-  s.path = path;
-  rd.keys(j, "", {"robot", "object", "grasps"}, {"robot", "object", "grasps"});
+  s.path = rd.path();
+  rd.keys(j, "", {"robot", "object", "grasps", "initial", "controller", "duration", "output_step", "integrator", "baumgarte"},
+          {"robot"});
+  if (j.contains("object") != j.contains("grasps"))
+    rd.error("", std::string("missing key '") + (j.contains("object") ? "grasps" : "object") +
+                     "' (a robot holding an object needs object and grasps; an open chain has neither)");
 
   // ---- robot
   const json& robot = j.at("robot");
-  rd.keys(robot, "robot", {"urdf", "base", "gravity", "passive"}, {"urdf"});
-  const std::filesystem::path urdf = rd.string(robot.at("urdf"), "robot.urdf", "a URDF file name (a string)");
-  s.urdf = urdf.is_absolute() ? urdf.string() : (std::filesystem::path(path).parent_path() / urdf).string();
+  rd.keys(robot, "robot", {"urdf", "model", "arms", "base", "gravity", "passive", "base_stiffness", "base_damping"}, {});
+  if (robot.contains("urdf") == robot.contains("model"))
+    rd.error("robot", robot.contains("urdf") ? "give robot.urdf or robot.model, not both"
+                                             : "missing key 'urdf' (a URDF file; or 'model', a built-in robot)");
+  if (robot.contains("urdf")) {
+    if (robot.contains("arms")) rd.error("robot.arms", "is for robot.model, not a URDF");
+    const std::filesystem::path urdf = rd.string(robot.at("urdf"), "robot.urdf", "a URDF file name (a string)");
+    s.urdf = urdf.is_absolute() ? urdf.string() : (directory / urdf).string();
+  } else {
+    s.model = rd.string(robot.at("model"), "robot.model", "a built-in robot's name (a string: space_robot)");
+    if (s.model != "space_robot") {
+      const std::string guess = closestName(s.model, {"space_robot"});
+      rd.error("robot.model", "unknown built-in robot '" + s.model + "'" +
+                                  (guess.empty() ? "" : " (did you mean '" + guess + "'?)") + "; expected space_robot");
+    }
+    if (robot.contains("arms")) {
+      const double arms = rd.number(robot.at("arms"), "robot.arms", "an integer from 1 to 8");
+      if (!(arms >= 1 && arms <= 8 && arms == std::floor(arms)))
+        rd.error("robot.arms", "expected an integer from 1 to 8, got " + formatNumber(arms, 17));
+      s.arms = static_cast<int>(arms);
+    }
+  }
   if (robot.contains("base")) {
     std::vector<std::string> names;
     for (BaseMode m : baseModes()) names.push_back(toString(m));
@@ -223,6 +290,16 @@ Scenario readScenario(const std::string& path) {
     }
   }
 
+  for (const char* key : {"base_stiffness", "base_damping"}) {
+    if (!robot.contains(key)) continue;
+    const std::string k = std::string("robot.") + key;
+    if (s.base != BaseMode::Flexible) rd.error(k, "is for a flexible base (robot.base is '" + std::string(toString(s.base)) + "')");
+    (key[5] == 's' ? s.base_stiffness : s.base_damping) =
+        rd.matrix6(robot.at(key), k, key[5] == 's' ? "N m/rad and N/m" : "N m s/rad and N s/m");
+  }
+  readSimulation(rd, j, s.sim);
+  if (!j.contains("object")) return s;
+
   // ---- object
   const json& object = j.at("object");
   rd.keys(object, "object", {"mass", "com", "inertia"}, {"mass", "inertia"});
@@ -255,19 +332,108 @@ Scenario readScenario(const std::string& path) {
   return s;
 }
 
+void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim) {
+  if (j.contains("initial")) {
+    const json& in = j.at("initial");
+    rd.keys(in, "initial", {"q", "v"}, {});
+    if (in.contains("q")) sim.q = rd.numbers(in.at("q"), "initial.q", "an array of nq numbers");
+    if (in.contains("v")) sim.v = rd.numbers(in.at("v"), "initial.v", "an array of nv numbers");
+  }
+  if (j.contains("controller")) {
+    const json& c = j.at("controller");
+    rd.keys(c, "controller", {"type", "kp", "kd", "base_kp", "base_kd", "null_kd", "target", "path", "time", "period"}, {"type"});
+    ScenarioController& sc = sim.controller;
+    const std::vector<std::string> types{"none", "pd", "computed_torque"};
+    sc.type = rd.string(c.at("type"), "controller.type", "one of none, pd, computed_torque (a string)");
+    if (std::find(types.begin(), types.end(), sc.type) == types.end()) {
+      const std::string guess = closestName(sc.type, types);
+      rd.error("controller.type", "unknown controller '" + sc.type + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                                      "; expected one of " + list(types));
+    }
+    const auto gain = [&](const char* key, double& out, const char* unit) {
+      if (!c.contains(key)) return;
+      if (sc.type == "none") rd.error(std::string("controller.") + key, "a controller of type none has no gains");
+      out = rd.positive(c.at(key), std::string("controller.") + key, unit, true);
+    };
+    gain("kp", sc.kp, "1/s^2");
+    gain("kd", sc.kd, "1/s");
+    gain("base_kp", sc.base_kp, "N m/rad and N/m");
+    gain("base_kd", sc.base_kd, "N m s/rad and N s/m");
+    gain("null_kd", sc.null_kd, "1/s");
+    if (c.contains("target")) sc.target = rd.numbers(c.at("target"), "controller.target", "an array of nq numbers");
+    if (c.contains("path")) {
+      const json& p = c.at("path");
+      rd.keys(p, "controller.path", {"translation", "rpy"}, {});
+      if (p.contains("translation")) sc.translation = rd.vector3(p.at("translation"), "controller.path.translation", "m, world axes");
+      if (p.contains("rpy")) sc.rpy = rd.vector3(p.at("rpy"), "controller.path.rpy", "roll, pitch, yaw in rad, object axes");
+    }
+    if (c.contains("time")) sc.time = rd.positive(c.at("time"), "controller.time", "s", true);
+    if (c.contains("period")) sc.period = rd.positive(c.at("period"), "controller.period", "s", true);
+  }
+  if (j.contains("duration")) sim.duration = rd.positive(j.at("duration"), "duration", "s");
+  if (j.contains("output_step")) sim.output_step = rd.positive(j.at("output_step"), "output_step", "s");
+  if (j.contains("integrator")) {
+    const json& in = j.at("integrator");
+    rd.keys(in, "integrator", {"method", "rtol", "atol", "max_step", "step", "max_steps"}, {});
+    ScenarioIntegrator& si = sim.integrator;
+    if (in.contains("method")) {
+      const std::vector<std::string> methods{"adams", "bdf", "rk4"};
+      si.method = rd.string(in.at("method"), "integrator.method", "one of adams, bdf, rk4 (a string)");
+      if (std::find(methods.begin(), methods.end(), *si.method) == methods.end()) {
+        const std::string guess = closestName(*si.method, methods);
+        rd.error("integrator.method", "unknown method '" + *si.method + "'" +
+                                          (guess.empty() ? "" : " (did you mean '" + guess + "'?)") + "; expected one of adams, bdf, rk4");
+      }
+    }
+    if (in.contains("rtol")) si.rtol = rd.positive(in.at("rtol"), "integrator.rtol", "relative tolerance");
+    if (in.contains("atol")) si.atol = rd.positive(in.at("atol"), "integrator.atol", "absolute tolerance");
+    if (in.contains("max_step")) si.max_step = rd.positive(in.at("max_step"), "integrator.max_step", "s, 0: unbounded", true);
+    if (in.contains("step")) si.step = rd.positive(in.at("step"), "integrator.step", "s, RK4's fixed step");
+    if (in.contains("max_steps")) {
+      const double n = rd.positive(in.at("max_steps"), "integrator.max_steps", "steps per output interval");
+      if (n != std::floor(n) || n > 1e12) rd.error("integrator.max_steps", "expected a whole number of steps, got " + formatNumber(n, 17));
+      si.max_steps = static_cast<long>(n);
+    }
+  }
+  if (j.contains("baumgarte")) {
+    const json& b = j.at("baumgarte");
+    rd.keys(b, "baumgarte", {"kp", "kd"}, {});
+    if (b.contains("kp")) sim.baumgarte_kp = rd.positive(b.at("kp"), "baumgarte.kp", "1/s^2", true);
+    if (b.contains("kd")) sim.baumgarte_kd = rd.positive(b.at("kd"), "baumgarte.kd", "1/s", true);
+  }
+}
+
+}  // namespace
+
+Scenario readScenario(const std::string& path) {
+  const Reader rd(path);
+  return readScenarioJson(rd, rd.parse(), std::filesystem::path(path).parent_path());
+}
+
+Scenario readScenarioText(const std::string& text, const std::string& label, const std::string& directory) {
+  const Reader rd(label);
+  return readScenarioJson(rd, rd.parseText(text), directory);
+}
+
 LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia) {
   urdf::LoadOptions options;
   options.base = s.base;
   options.gravity = s.gravity;
   options.inertia = inertia;
+  options.base_stiffness = s.base_stiffness;
+  options.base_damping = s.base_damping;
   options.warning = [](const std::string&) {};
+  // a built-in robot goes through the URDF text it writes, so it loads exactly as its file in models/ does
+  const std::string builtin =
+      s.model.empty() ? std::string() : urdf::toUrdf(models::spaceRobot<double>({s.arms}), models::spaceRobotName(s.arms));
   const auto load = [&]() {
     try {
       urdf::LoadReport report;
-      Model<double> model = urdf::loadModel(s.urdf, options, &report);
+      Model<double> model = s.model.empty() ? urdf::loadModel(s.urdf, options, &report)
+                                            : urdf::loadModelFromString(builtin, options, &report, s.model);
       return LoadedModel{std::move(model), std::move(report)};
     } catch (const ModelError& e) {
-      fail(s.path, "robot.urdf: " + errorMessage(e));
+      fail(s.path, (s.model.empty() ? "robot.urdf: " : "robot.model: ") + errorMessage(e));
     }
   };
   // the joints first (a passive joint the URDF lacks is named by its scenario key), then the model with its laws

@@ -11,6 +11,13 @@
 #                          constraint_error ~ 0, closed_chain against the library, the object's Newton-Euler
 #                          equation in world axes from the printed numbers, zero-resultant internal wrenches), a
 #                          fixed-base variant with gravity, and every scenario error naming its key
+#   sim_cli                `sim`: every built-in scenario runs; the held object left alone conserves momentum,
+#                          energy and the grasps for 10 s (Adams, rtol 1e-10); the default carries the object along its
+#                          path; the CSV grid and header; overrides; a failed run's status, flag and partial CSV;
+#                          every scenario error naming its key
+#   plot_sim               `sim --plot` draws its PNG (with the venv's matplotlib); without a Python, an error naming it
+#   sim_vs_pinocchio       `sim` on a free-floating robot against Pinocchio's ABA integrated by SciPy (1 s, 1e-6);
+#                          only with the venv's Python (UNIDYN_PLOT_PYTHON)
 #   bench                  `bench`: its JSON rows and table on built-in models (shape, zero allocations per call,
 #                          ratios when built with Pinocchio), and every command-line error; times are not checked
 #   portable_tool          the installed `unidyn` has no AVX instruction; the benchmark executables have them
@@ -42,6 +49,32 @@ target_compile_definitions(test_eval_scenario PRIVATE UNIDYN_CLI="$<TARGET_FILE:
                                                       UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_eval_scenario unidyn_cli)
 add_test(NAME eval_scenario COMMAND test_eval_scenario)
+
+# `unidyn sim` (built with the cvode component): runs only the binary, so the file is lean
+if(TARGET unidyn::cvode)
+  add_executable(test_sim_cli test_sim_cli.cpp)
+  target_link_libraries(test_sim_cli PRIVATE unidyn_catch_main unidyn_dev_flags nlohmann_json::nlohmann_json)
+  target_compile_features(test_sim_cli PRIVATE cxx_std_17)
+  target_compile_definitions(test_sim_cli PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>"
+                                                  UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_sim_cli unidyn_cli)
+  add_test(NAME sim_cli COMMAND test_sim_cli)
+  # against an independent integration: sim_vs_pinocchio.py runs `unidyn sim` on the free-floating 2-arm space
+  # robot (models/space_robot_2arms.urdf, 1 s, Adams at 1e-12) and integrates Pinocchio's ABA with SciPy's
+  # solve_ivp from the same state, with the Python that scripts/setup.sh gives pin and scipy (the project's venv)
+  if(UNIDYN_PLOT_PYTHON)
+    execute_process(COMMAND "${UNIDYN_PLOT_PYTHON}" -c "import pinocchio, scipy" RESULT_VARIABLE _unidyn_sim_py
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(_unidyn_sim_py EQUAL 0)
+      add_test(NAME sim_vs_pinocchio
+               COMMAND ${UNIDYN_PLOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sim_vs_pinocchio.py $<TARGET_FILE:unidyn_cli>
+                       ${PROJECT_SOURCE_DIR}/models/space_robot_2arms.urdf)
+      set_tests_properties(sim_vs_pinocchio PROPERTIES TIMEOUT 120)
+    else()
+      message(STATUS "unidyn: sim test against Pinocchio disabled (${UNIDYN_PLOT_PYTHON} has no pinocchio or scipy)")
+    endif()
+  endif()
+endif()
 
 # example-robot-data, as shipped in the pin wheel's prefix
 set(_unidyn_cli_robots "${UNIDYN_PINOCCHIO_PREFIX}/share/example-robot-data/robots")
@@ -123,6 +156,11 @@ if(TARGET unidyn_bench_suite AND UNIDYN_PLOT_PYTHON)
              COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:unidyn_cli> -DPYTHON=${UNIDYN_PLOT_PYTHON}
                      -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/plot-schur.py -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_schur
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_schur.cmake)
+    if(TARGET unidyn::cvode)
+      add_test(NAME plot_sim
+               COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:unidyn_cli> -DPYTHON=${UNIDYN_PLOT_PYTHON}
+                       -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_sim -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_sim.cmake)
+    endif()
     message(STATUS "unidyn: plot test with ${UNIDYN_PLOT_PYTHON}")
   else()
     message(STATUS "unidyn: plot test disabled (${UNIDYN_PLOT_PYTHON} has no matplotlib)")
