@@ -39,8 +39,9 @@ configure_build_test build -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_
 
 export ASAN_OPTIONS=detect_leaks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# no examples under ASan (CI time: eight more Eigen-heavy builds; tests/test_sim.cpp covers the simulator there)
 configure_build_test build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DUNIDYN_SANITIZE=ON -DUNIDYN_WERROR=ON \
-  -DUNIDYN_PINOCCHIO_PREFIX= -DUNIDYN_PLOT_PYTHON= || failed+=(build-asan)
+  -DUNIDYN_BUILD_EXAMPLES=OFF -DUNIDYN_PINOCCHIO_PREFIX= -DUNIDYN_PLOT_PYTHON= || failed+=(build-asan)
 
 if ((${#failed[@]})); then
   echo "test.sh: FAILED: ${failed[*]}" >&2
