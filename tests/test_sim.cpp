@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 
 #include "support/random_model.hpp"
@@ -449,25 +450,56 @@ TEST_CASE("failures: an exception in the controller crosses no C frame; it comes
   CHECK(nested);
 }
 
+// The 2-arm space robot holding an object at a closed state (grasp 0 fixes the object on arm 1; grasp 1 is placed
+// where that object is at q), v projected onto the constraints; half speed: fewer steps under ASan.
+struct HeldObject {
+  Model<double> model = spaceRobot(2);
+  RigidObject<double> obj{20.0, Vector3<double>(0.01, -0.02, 0.03), Vector3<double>(0.5, 0.6, 0.7).asDiagonal()};
+  std::optional<CooperativeSystem<double>> sys;
+  VectorX<double> q, v;
+  HeldObject() {
+    const VectorX<double> x0 = spaceRobotState(model);
+    q = x0.head(model.nq());
+    v = 0.5 * x0.tail(model.nv());
+    Data<double> data(model);
+    forwardKinematics(model, data, q);
+    const Frame<double>& f0 = model.frame(model.frameId("arm1_ee"));
+    const Frame<double>& f1 = model.frame(model.frameId("arm2_ee"));
+    const Transform<double> P0 = Transform<double>::translation(Vector3<double>(0, 0, 0.1));
+    const Transform<double> X_o = P0 * (f0.placement * data.X_world[f0.body]);
+    const Transform<double> P1 = X_o * (f1.placement * data.X_world[f1.body]).inverse();
+    sys.emplace(model, obj, std::vector<Grasp<double>>{{model.frameId("arm1_ee"), P0}, {model.frameId("arm2_ee"), P1}});
+    GraspConstraintWorkspace<double> gw(*sys);
+    projectVelocity(*sys, data, gw, q, v);
+    REQUIRE(gw.velocity_residual < 1e-12);
+    graspErrors(*sys, data, gw, q, v);
+    REQUIRE(largestGraspPoseMismatch(gw) < 1e-12);
+  }
+  HeldObject(const HeldObject&) = delete;
+  HeldObject& operator=(const HeldObject&) = delete;
+  // the largest grasp pose mismatch over a trajectory
+  double largestMismatch(const std::vector<VectorX<double>>& xs) const {
+    Data<double> data(model);
+    GraspConstraintWorkspace<double> gw(*sys);
+    double e = 0;
+    for (const auto& x : xs) {
+      VectorX<double> qq = x.head(model.nq());
+      sim::normalizeQuaternions(model, qq);
+      graspErrors(*sys, data, gw, qq, VectorX<double>(x.tail(model.nv())));
+      e = std::max(e, largestGraspPoseMismatch(gw));
+    }
+    return e;
+  }
+};
+
 TEST_CASE("closed chain: the 2-arm space robot holding an object keeps its grasps (Baumgarte), Adams rtol 1e-10") {
-  const Model<double> model = spaceRobot(2);
-  const RigidObject<double> obj{20.0, Vector3<double>(0.01, -0.02, 0.03), Vector3<double>(0.5, 0.6, 0.7).asDiagonal()};
-  const VectorX<double> x0 = spaceRobotState(model);
-  VectorX<double> q = x0.head(model.nq()), v = 0.5 * x0.tail(model.nv());  // half speed: fewer steps under ASan
-  // grasp 0 fixes the object on arm 1; grasp 1 is placed where that object is at q: a closed state
+  const HeldObject held;
+  const Model<double>& model = held.model;
+  const RigidObject<double>& obj = held.obj;
+  const CooperativeSystem<double>& sys = *held.sys;
+  const VectorX<double>&q = held.q, &v = held.v;
   Data<double> data(model);
-  forwardKinematics(model, data, q);
-  const Frame<double>& f0 = model.frame(model.frameId("arm1_ee"));
-  const Frame<double>& f1 = model.frame(model.frameId("arm2_ee"));
-  const Transform<double> P0 = Transform<double>::translation(Vector3<double>(0, 0, 0.1));
-  const Transform<double> X_o = P0 * (f0.placement * data.X_world[f0.body]);
-  const Transform<double> P1 = X_o * (f1.placement * data.X_world[f1.body]).inverse();
-  const CooperativeSystem<double> sys(model, obj, {{model.frameId("arm1_ee"), P0}, {model.frameId("arm2_ee"), P1}});
   GraspConstraintWorkspace<double> gw(sys);
-  projectVelocity(sys, data, gw, q, v);
-  REQUIRE(gw.velocity_residual < 1e-12);
-  graspErrors(sys, data, gw, q, v);
-  REQUIRE(largestGraspPoseMismatch(gw) < 1e-12);
 
   // internal torques only (no base wrench): the momentum of robot and object is kept
   const sim::Controller<double> stir = [](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
@@ -619,4 +651,43 @@ TEST_CASE("flexible arm: elastic revolute, spherical and free joints, free-float
   CHECK(now.energy < 1e-8);
   CHECK(now.momentum < 1e-8);
   CHECK(former.energy > 1e-4);
+}
+
+TEST_CASE("BDF with projection holds the grasps to the projection's tolerance; Adams refuses projection by name") {
+  const HeldObject held;
+  const sim::Controller<double> stir = [](double t, const VectorX<double>&, const VectorX<double>&, VectorX<double>& tau) {
+    for (Index k = 6; k < tau.size(); ++k) tau[k] = 0.1 * std::sin(3.0 * t + double(k));
+  };
+  sim::SimulationOptions o;
+  o.method = sim::Method::Bdf;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  const VectorX<double> x0 = sim::makeState(held.model, held.q, held.v);
+  const std::vector<double> grid = sim::outputGrid(0.0, 2.0, 0.1);
+  sim::ClosedChainRhs<double> plain(*held.sys, stir);  // no Baumgarte: only the projection holds the loop
+  const auto free_run = sim::simulateCvode(plain, x0, 0.0, grid, o);
+  o.project = true;
+  sim::ClosedChainRhs<double> projected(*held.sys, stir);
+  const auto run = sim::simulateCvode(projected, x0, 0.0, grid, o);
+  const double e_free = held.largestMismatch(free_run.x), e_proj = held.largestMismatch(run.x);
+  WARN("BDF rtol 1e-8, 2 s, no Baumgarte: largest grasp mismatch " << e_free << " without projection, " << e_proj
+                                                                     << " with (" << run.stats.projections
+                                                                     << " projections, " << run.stats.steps << " steps)");
+  CHECK(run.stats.projections > 0);
+  CHECK(e_proj <= 1e-11);       // projectConfiguration's tolerance is 1e-12
+  CHECK(e_free > 10 * e_proj);  // and the projection is what holds it
+  CHECK(sim::quaternionNormError(held.model, run.x.back().head(held.model.nq())) <= 1e-14);
+  // the projected run follows the same motion as the free one, to the free run's own constraint drift
+  CHECK(stateError(held.model, run.x.back(), free_run.x.back()) < 1e-5);
+
+  o.method = sim::Method::Adams;
+  sim::ClosedChainRhs<double> adams(*held.sys, stir);
+  try {
+    sim::simulateCvode(adams, x0, 0.0, grid, o);
+    FAIL("projection with Adams must fail");
+  } catch (const sim::SimulationError& e) {
+    CHECK(e.flagName() == "CV_ILL_INPUT");
+    CHECK(e.time() == 0.0);
+    CHECK_THAT(e.what(), Catch::Contains("CVodeSetProjFn"));
+  }
 }

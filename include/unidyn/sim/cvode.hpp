@@ -4,7 +4,9 @@
 ///
 ///   Adams   CV_ADAMS with SUNNonlinSol_FixedPoint: non-stiff systems (CVODE's projection hook is BDF only, so the
 ///           quaternions are ambient coordinates normalised before each use, and ‖q‖'s drift is measured)
-///   BDF     CV_BDF with Newton, SUNDenseMatrix + SUNLinSol_Dense, difference-quotient Jacobian: stiff systems
+///   BDF     CV_BDF with Newton, SUNDenseMatrix + SUNLinSol_Dense, difference-quotient Jacobian: stiff systems;
+///           with options.project, each step is projected onto the manifold (CVodeSetProjFn: unit quaternions,
+///           a closed chain's grasp constraints), its error estimate left unprojected
 ///
 /// Every SUNDIALS object (context, vector, matrix, linear and nonlinear solvers, CVODE memory) is owned by one RAII
 /// holder and freed on every path, exceptions included. Outputs: CVode(CV_NORMAL) toward each output time.
@@ -35,6 +37,7 @@
 #include <vector>
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -91,6 +94,13 @@ struct CvodeHandles {
 };
 
 // What the C callbacks reach through user_data.
+// Whether Rhs has bool project(VectorX<double>& x) (sim/rhs.hpp).
+template <typename Rhs, typename = void>
+struct HasProject : std::false_type {};
+template <typename Rhs>
+struct HasProject<Rhs, std::void_t<decltype(std::declval<Rhs&>().project(std::declval<VectorX<double>&>()))>>
+    : std::true_type {};
+
 template <typename Rhs>
 struct CvodeCallbacks {
   Rhs* rhs = nullptr;
@@ -142,6 +152,27 @@ struct CvodeCallbacks {
     }
   }
 
+  // The projection (options.project): corr = P(y) − y, with P the right-hand side's project(). A projection that
+  // does not converge is recoverable (CVODE retries with a smaller step); an exception is stored, as in rhsFn.
+  static int projFn(sunrealtype, N_Vector y, N_Vector corr, sunrealtype, N_Vector, void* user) {
+    auto* cb = static_cast<CvodeCallbacks*>(user);
+    if (cb->fatal) return -1;
+    try {
+      const Eigen::Map<const VectorX<double>> x(N_VGetArrayPointer(y), cb->n);
+      Eigen::Map<VectorX<double>> c(N_VGetArrayPointer(corr), cb->n);
+      if (!x.allFinite()) return 1;
+      cb->projected = x;
+      if (!cb->rhs->project(cb->projected)) return 1;
+      c = cb->projected - x;
+      return 0;
+    } catch (...) {
+      cb->pending = std::current_exception();
+      cb->fatal = true;
+      return -1;
+    }
+  }
+  VectorX<double> projected;  // projFn's buffer (sized once)
+
   static int rootFn(sunrealtype t, N_Vector y, sunrealtype* gout, void* user) {
     auto* cb = static_cast<CvodeCallbacks*>(user);
     if (cb->fatal) return -1;
@@ -169,7 +200,11 @@ struct CvodeCallbacks {
 };
 
 // Adds the counters of the CVODE memory (reset by CVodeReInit) to s.
-inline void accumulateCvodeStats(void* mem, bool bdf, SimulationStatistics& s) {
+inline void accumulateCvodeStats(void* mem, bool bdf, SimulationStatistics& s, bool projecting = false) {
+  if (projecting) {
+    long nproj = 0;
+    if (CVodeGetNumProjEvals(mem, &nproj) == CV_SUCCESS) s.projections += nproj;
+  }
   long nst = 0, nfe = 0, nsetups = 0, netf = 0, nni = 0, ncfn = 0, nge = 0;
   int qlast = 0, qcur = 0;
   sunrealtype h0 = 0, hlast = 0, hcur = 0, tcur = 0;
@@ -234,9 +269,10 @@ SimulationResult<double> simulateCvode(Rhs& rhs, const VectorX<double>& x0, doub
   double t = t0;
   VectorX<double> x_last = x0;  // the last state CVODE returned
   const long calls0 = rhs.controllerCalls();
+  bool projecting = false;  // CVODE accepted the projection function
 
   const auto finishStats = [&] {
-    if (h.mem) detail::accumulateCvodeStats(h.mem, bdf, res.stats);
+    if (h.mem) detail::accumulateCvodeStats(h.mem, bdf, res.stats, projecting);
     res.stats.recoverable_rhs_failures = cb.recoverable;
     res.stats.controller_calls = rhs.controllerCalls() - calls0;
     res.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -326,6 +362,16 @@ SimulationResult<double> simulateCvode(Rhs& rhs, const VectorX<double>& x0, doub
     need(h.nls, "SUNNonlinSol_FixedPoint");
     check(CVodeSetNonlinearSolver(h.mem, h.nls), "CVodeSetNonlinearSolver");
   }
+  if (options.project) {
+    if constexpr (detail::HasProject<Rhs>::value) {
+      cb.projected = VectorX<double>::Zero(n);
+      check(CVodeSetProjFn(h.mem, &detail::CvodeCallbacks<Rhs>::projFn), "CVodeSetProjFn");  // Adams: CV_ILL_INPUT
+      projecting = true;
+      check(CVodeSetProjErrEst(h.mem, SUNFALSE), "CVodeSetProjErrEst");
+    } else {
+      throw std::invalid_argument("unidyn: simulateCvode: options.project needs a right-hand side with project()");
+    }
+  }
   std::vector<int> roots;
   std::vector<double> last_root;
   if (with_events) {
@@ -376,10 +422,13 @@ SimulationResult<double> simulateCvode(Rhs& rhs, const VectorX<double>& x0, doub
       if (t >= tout) {
         res.t.push_back(tout);
         res.x.push_back(y);
+        // CVODE projects its steps, not the interpolant it returns at tout: the reported state is projected too
+        if constexpr (detail::HasProject<Rhs>::value)
+          if (projecting && !rhs.project(res.x.back())) res.x.back() = y;
       }
       if (t >= seg_end && seg_end < t_final) {
         // a controller sample: stopped exactly here; sample, restart (the right-hand side jumps)
-        detail::accumulateCvodeStats(h.mem, bdf, res.stats);
+        detail::accumulateCvodeStats(h.mem, bdf, res.stats, projecting);
         normalizeQuaternions(model, y.head(model.nq()));
         sampleAt(t);
         ++k;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "unidyn/algorithm/dynamics.hpp"
+#include "unidyn/cooperative/constraints.hpp"
 #include "unidyn/cooperative/forward_dynamics.hpp"
 #include "unidyn/sim/state.hpp"
 
@@ -115,6 +116,13 @@ class OpenChainRhs : public detail::CommandStage<S> {
   const Model<S>& model() const { return *model_; }
   Data<S>& data() { return data_; }
 
+  /// x onto its manifold in place (CVODE's projection, SimulationOptions::project): unit quaternions. False if a
+  /// quaternion is zero.
+  bool project(VectorX<S>& x) const {
+    normalizeQuaternions(*model_, x.head(model_->nq()));
+    return x.allFinite();
+  }
+
   /// xdot (size()) = f(t, x).
   template <typename X, typename Xd>
   void operator()(S t, const Eigen::MatrixBase<X>& x, const Eigen::MatrixBase<Xd>& xdot_) {
@@ -148,7 +156,12 @@ class ClosedChainRhs : public detail::CommandStage<S> {
 
   /// system (and its robot Model) must outlive the object.
   ClosedChainRhs(const CooperativeSystem<S>& system, Controller<S> controller = {}, S kp = S(0), S kd = S(0))
-      : detail::CommandStage<S>(system.robot(), std::move(controller)), sys_(&system), data_(system.robot()), ws_(system) {
+      : detail::CommandStage<S>(system.robot(), std::move(controller)),
+        sys_(&system),
+        data_(system.robot()),
+        ws_(system),
+        project_data_(system.robot()),
+        project_ws_(system) {
     ws_.settings.kp = kp;
     ws_.settings.kd = kd;
   }
@@ -160,6 +173,25 @@ class ClosedChainRhs : public detail::CommandStage<S> {
   /// The closed-chain results of the last evaluation (fe, V̇o, the singular flag, the grasp errors) and its
   /// settings (Baumgarte gains, singular policy).
   ClosedChainWorkspace<S>& workspace() { return ws_; }
+
+  /// x onto the constraint manifold in place (CVODE's projection, SimulationOptions::project): unit quaternions,
+  /// then q onto the grasp constraints (projectConfiguration: Gauss–Newton) and v onto their velocity constraints
+  /// (projectVelocity). False if the configuration's projection does not converge (CVODE then retries the step).
+  bool project(VectorX<S>& x) {
+    const Model<S>& model = sys_->robot();
+    auto q = x.head(model.nq());
+    normalizeQuaternions(model, q);
+    VectorX<S>& qp = project_q_;
+    qp = q;
+    if (!projectConfiguration(*sys_, project_data_, project_ws_, qp).converged) return false;
+    q = qp;
+    project_v_ = x.tail(model.nv());
+    projectVelocity(*sys_, project_data_, project_ws_, qp, project_v_);
+    x.tail(model.nv()) = project_v_;
+    return x.allFinite();
+  }
+  /// The projection's workspace (its settings: tolerance, iterations).
+  GraspConstraintWorkspace<S>& projectionWorkspace() { return project_ws_; }
 
   template <typename X, typename Xd>
   void operator()(S t, const Eigen::MatrixBase<X>& x, const Eigen::MatrixBase<Xd>& xdot_) {
@@ -175,6 +207,9 @@ class ClosedChainRhs : public detail::CommandStage<S> {
   const CooperativeSystem<S>* sys_;
   Data<S> data_;
   ClosedChainWorkspace<S> ws_;
+  Data<S> project_data_;
+  GraspConstraintWorkspace<S> project_ws_;
+  VectorX<S> project_q_, project_v_;
 };
 
 }  // namespace unidyn::sim

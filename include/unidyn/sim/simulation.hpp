@@ -42,6 +42,9 @@ struct SimulationOptions {
                                  // is called at every right-hand-side evaluation
   long max_recoverable_failures = 20;  // CVODE: non-finite evaluations returned as recoverable in a row, none of
                                        // them getting past the earliest one's time, before the run fails
+  bool project = false;  // CVODE BDF: after each step, project the state onto its manifold (CVodeSetProjFn): unit
+                         // quaternions, and a closed chain's grasp constraints on q and v (the right-hand side's
+                         // project()). CVODE projects with BDF only: with Adams the run fails with CV_ILL_INPUT
 };
 
 /// The integrator's work, summed over restarts (CVODE restarts at each controller sample).
@@ -57,6 +60,7 @@ struct SimulationStatistics {
   long recoverable_rhs_failures = 0;       // evaluations returned to CVODE as recoverable (non-finite state or ẋ)
   long root_evals = 0;                     // event-function evaluations
   long restarts = 0;                       // CVodeReInit calls (controller samples)
+  long projections = 0;                    // CVODE projection evaluations (options.project)
   long controller_calls = 0;
   double last_step = 0;                    // the last step taken
   int last_order = 0;                      // its order (RK4: 4)
