@@ -374,7 +374,7 @@ void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim) {
   if (j.contains("output_step")) sim.output_step = rd.positive(j.at("output_step"), "output_step", "s");
   if (j.contains("integrator")) {
     const json& in = j.at("integrator");
-    rd.keys(in, "integrator", {"method", "rtol", "atol", "max_step", "step", "max_steps"}, {});
+    rd.keys(in, "integrator", {"method", "rtol", "atol", "max_step", "step", "max_steps", "project"}, {});
     ScenarioIntegrator& si = sim.integrator;
     if (in.contains("method")) {
       const std::vector<std::string> methods{"adams", "bdf", "rk4"};
@@ -389,6 +389,11 @@ void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim) {
     if (in.contains("atol")) si.atol = rd.positive(in.at("atol"), "integrator.atol", "absolute tolerance");
     if (in.contains("max_step")) si.max_step = rd.positive(in.at("max_step"), "integrator.max_step", "s, 0: unbounded", true);
     if (in.contains("step")) si.step = rd.positive(in.at("step"), "integrator.step", "s, RK4's fixed step");
+    if (in.contains("project")) {
+      if (!in.at("project").is_boolean())
+        rd.error("integrator.project", std::string("expected true or false, got ") + typeName(in.at("project")));
+      si.project = in.at("project").get<bool>();
+    }
     if (in.contains("max_steps")) {
       const double n = rd.positive(in.at("max_steps"), "integrator.max_steps", "steps per output interval");
       if (n != std::floor(n) || n > 1e12) rd.error("integrator.max_steps", "expected a whole number of steps, got " + formatNumber(n, 17));

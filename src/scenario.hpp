@@ -22,7 +22,8 @@
 // base's Kb, Db: 6 numbers, the diagonal, or 6 rows of 6; angular first) go to the loader too. A scenario without
 // object and grasps is an open chain (both or neither). `unidyn sim` reads five more keys (sim.cpp):
 //   "initial": {"q": [nq], "v": [nv]}, "controller": {"type": "none" | "pd" | "computed_torque", ...},
-//   "duration": s, "output_step": s, "integrator": {"method", "rtol", "atol", "max_step", "step", "max_steps"},
+//   "duration": s, "output_step": s, "integrator": {"method", "rtol", "atol", "max_step", "step", "max_steps",
+//   "project"},
 //   "baumgarte": {"kp", "kd"}
 // `unidyn eval` ignores them.
 
@@ -59,6 +60,7 @@ struct ScenarioIntegrator {
   std::optional<std::string> method;   // adams | bdf | rk4
   std::optional<double> rtol, atol, max_step, step;
   std::optional<long> max_steps;
+  std::optional<bool> project;         // BDF: project each step onto the quaternion and grasp constraints
 };
 
 /// What `unidyn sim` reads beyond the system: initial state, controller, time span, integrator.

@@ -74,6 +74,8 @@ const char* const kUsage =
     "  --step H            RK4's largest step in s (default 1e-3; each output interval is split into equal\n"
     "                      steps no longer than H)\n"
     "  --max-step H        CVODE's largest step in s (default unbounded)\n"
+    "  --project           BDF: project every step onto the unit quaternions and the grasp constraints\n"
+    "                      (CVODE's projection; Adams refuses it: CV_ILL_INPUT)\n"
     "  --csv FILE          the trajectory: t, q0..q{nq-1}, v0..v{nv-1} (as `unidyn info` orders them), then\n"
     "                      named columns (base attitude, object pose, momentum, energy, errors); %.17g\n"
     "  --json              print the summary as one JSON object on stdout (progress and warnings on stderr)\n"
@@ -85,7 +87,7 @@ const char* const kUsage =
     "A scenario file is the one `unidyn eval` reads (robot, and optionally object and grasps) with the keys\n"
     "initial {q, v}, controller {type: none | pd | computed_torque, kp, kd, base_kp, base_kd, null_kd, target,\n"
     "path {translation, rpy}, time, period}, duration, output_step, integrator {method, rtol, atol, max_step,\n"
-    "step, max_steps} and baumgarte {kp, kd}; the command line overrides them. An initial q that does not close\n"
+    "step, max_steps, project} and baumgarte {kp, kd}; the command line overrides them. An initial q that does not close\n"
     "the grasps is projected onto them, with a warning giving the error.\n"
     "\n"
     "Exit status: 0 the run reached its duration, 1 it failed (the flag and the time are printed, the CSV is\n"
@@ -96,7 +98,7 @@ const char* const kUsage =
 struct SimArgs {
   std::optional<std::string> file;      // SCENARIO.json or ROBOT.urdf
   std::optional<std::string> builtin;   // --scenario
-  bool list = false, print = false, json = false, quiet = false;
+  bool list = false, print = false, json = false, quiet = false, project = false;
   std::optional<BaseMode> base;
   std::optional<Vector3<double>> gravity;
   std::optional<std::string> state, csv, plot, method;
@@ -108,7 +110,8 @@ SimArgs parseSimArgs(const std::vector<std::string>& args) {
                                         {"--base", true}, {"--gravity", true, 3}, {"--state", true}, {"--method", true},
                                         {"--rtol", true}, {"--atol", true}, {"--duration", true},
                                         {"--output-step", true}, {"--step", true}, {"--max-step", true},
-                                        {"--csv", true}, {"--json", false}, {"--plot", true}, {"--quiet", false}});
+                                        {"--csv", true}, {"--json", false}, {"--plot", true}, {"--quiet", false},
+                                        {"--project", false}});
   for (const char* o : {"--scenario", "--state", "--csv", "--plot", "--method", "--base", "--gravity"}) requireAtMostOnce(p, o);
   SimArgs a;
   if (p.positional.size() > 1) throw UsageError("unexpected argument '" + p.positional[1] + "'");
@@ -119,6 +122,7 @@ SimArgs parseSimArgs(const std::vector<std::string>& args) {
   a.print = p.has("--print-scenario");
   a.json = p.has("--json");
   a.quiet = p.has("--quiet");
+  a.project = p.has("--project");
   const bool urdf = a.file && !isScenarioPath(*a.file);
   if (const auto b = p.value("--base")) {
     if (!urdf) throw UsageError("--base is for a URDF (a scenario sets robot.base)");
@@ -610,6 +614,7 @@ int runSim(const std::vector<std::string>& argv) {
   opt.max_step = a.max_step ? *a.max_step : s.sim.integrator.max_step.value_or(0.0);
   opt.rk4_step = a.step ? *a.step : s.sim.integrator.step.value_or(1e-3);
   if (s.sim.integrator.max_steps) opt.max_steps = *s.sim.integrator.max_steps;
+  opt.project = a.project || s.sim.integrator.project.value_or(false);
   opt.controller_period = s.sim.controller.period;
   const double duration = a.duration ? *a.duration : s.sim.duration.value_or(10.0);
   const double output_step = std::min(duration, a.output_step ? *a.output_step : s.sim.output_step.value_or(0.01));
@@ -706,6 +711,7 @@ int runSim(const std::vector<std::string>& argv) {
     j["error_test_failures"] = st.error_test_failures;
     j["convergence_failures"] = st.nonlinear_convergence_failures;
     j["controller_calls"] = st.controller_calls;
+    j["projections"] = st.projections;
     j["wall_time_s"] = st.wall_time_s;
     j["realtime_factor"] = rtf;
     j["momentum_drift"] = h_conserved ? Json(momentum_drift) : Json(nullptr);
@@ -727,6 +733,7 @@ int runSim(const std::vector<std::string>& argv) {
     os << "  integrator   " << method;
     if (opt.method == sim::Method::Rk4) os << ", step " << formatNumber(opt.rk4_step);
     else os << ", rtol " << formatNumber(opt.rtol) << ", atol " << formatNumber(opt.atol);
+    if (opt.project) os << ", projected onto the constraints (" << st.projections << " projections)";
     os << "\n";
     os << "  status       " << status << ", t = " << formatNumber(reached, 9) << " s of " << formatNumber(duration) << " s\n";
     os << "  work         " << st.steps << " steps, " << st.rhs_evals << " RHS evaluations";

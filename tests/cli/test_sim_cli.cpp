@@ -186,6 +186,20 @@ TEST_CASE("sim: a failed run exits 1, names the flag and the time, and writes th
   CHECK(c.rows.back()[0] > 0.0);  // the last good state, after the last output reached
 }
 
+TEST_CASE("sim: --project with BDF holds the grasps; with Adams it fails naming CV_ILL_INPUT", "[sim]") {
+  const json j = runJson({"sim", "--scenario", "dual-arm-drift", "--method", "bdf", "--rtol", "1e-8", "--atol", "1e-10",
+                          "--duration", "2", "--project", "--json", "--quiet"});
+  INFO(j.dump());
+  CHECK(j.at("projections").get<long>() > 0);
+  CHECK(j.at("constraint_error").get<double>() <= 1e-11);
+  CHECK(j.at("quaternion_norm_error").get<double>() <= 1e-14);
+  const std::vector<std::string> args{"sim", "--scenario", "dual-arm-drift", "--project", "--duration", "1", "--quiet"};
+  const Run r = runCli(args);
+  INFO(show(args, r));
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("CV_ILL_INPUT"));
+}
+
 TEST_CASE("sim: scenario errors name the key", "[sim]") {
   json s = builtin("default");
   s["integrator"]["rtoll"] = 1e-8;
@@ -211,6 +225,9 @@ TEST_CASE("sim: scenario errors name the key", "[sim]") {
   s = builtin("fixed-arm");
   s["controller"]["target"] = json::array({1, 2, 3});
   checkScenarioError(s.dump(), "controller.target: expected 7 numbers (nq), got 3");
+  s = builtin("default");
+  s["integrator"]["project"] = "yes";
+  checkScenarioError(s.dump(), "integrator.project: expected true or false, got a string");
   s = builtin("fixed-arm");
   s["robot"]["base_stiffness"] = json::array({1, 1, 1, 1, 1, 1});
   checkScenarioError(s.dump(), "robot.base_stiffness: is for a flexible base");
