@@ -14,10 +14,11 @@ set_target_properties(unidyn_cli PROPERTIES OUTPUT_NAME unidyn)
 target_link_libraries(unidyn_cli PRIVATE unidyn::unidyn unidyn::urdf nlohmann_json::nlohmann_json unidyn_dev_flags)
 install(TARGETS unidyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tool)
 
-# `unidyn sim` (sim.cpp; its built-in scenarios in sim_builtin.cpp) needs the cvode component; its plot is drawn by
+# `unidyn sim` (sim.cpp; what it simulates and how it judges the run in sim_case.cpp, the built-in scenarios in
+# sim_builtin.cpp) needs the cvode component; its plot is drawn by
 # scripts/plot-sim.py, installed in share/unidyn/ and found there relative to the binary (or in the source tree)
 if(TARGET unidyn::cvode)
-  target_sources(unidyn_cli PRIVATE sim.cpp sim_builtin.cpp)
+  target_sources(unidyn_cli PRIVATE sim.cpp sim_case.cpp sim_builtin.cpp)
   target_link_libraries(unidyn_cli PRIVATE unidyn::cvode)
   file(RELATIVE_PATH _unidyn_share_from_bin "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/unidyn")
   target_compile_definitions(unidyn_cli PRIVATE UNIDYN_WITH_SIM=1
@@ -25,6 +26,16 @@ if(TARGET unidyn::cvode)
                                                 UNIDYN_PLOT_SCRIPT_FROM_BIN="${_unidyn_share_from_bin}"
                                                 UNIDYN_PLOT_PYTHON_DEFAULT="python3")
   install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot-sim.py DESTINATION ${CMAKE_INSTALL_DATADIR}/unidyn COMPONENT tool)
+  # `unidyn bench --sim` (bench_sim.cpp) times simulations in this process, with this build's flags: what
+  # `unidyn sim` costs, not what the -march=native runner would; not where the benchmarks are off (the sanitizer build)
+  if(UNIDYN_BUILD_BENCHMARKS)
+    find_package(benchmark QUIET)
+  endif()
+  if(UNIDYN_BUILD_BENCHMARKS AND TARGET benchmark::benchmark)
+    target_sources(unidyn_cli PRIVATE bench_sim.cpp)
+    target_link_libraries(unidyn_cli PRIVATE benchmark::benchmark)
+    target_compile_definitions(unidyn_cli PRIVATE UNIDYN_WITH_SIM_BENCH=1)
+  endif()
 endif()
 
 if(TARGET unidyn_bench_suite)

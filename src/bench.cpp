@@ -20,11 +20,31 @@
 #include "bench_usage.hpp"
 #include "cli.hpp"
 
+namespace unidyn::cli {
+int runSimBenchmark(const std::vector<std::string>& args);  // bench_sim.cpp
+}  // namespace unidyn::cli
+
 extern char** environ;
 
 namespace unidyn::cli {
 
 namespace {
+
+// `--sim` times a simulation in this process (bench_sim.cpp): the build `unidyn sim` runs, not the runner's
+bool wantsSim(const std::vector<std::string>& args) {
+  const auto end = std::find(args.begin(), args.end(), "--");
+  return std::find(args.begin(), end, "--sim") != end;
+}
+
+int runSim(const std::vector<std::string>& args) {
+#if defined(UNIDYN_WITH_SIM_BENCH)
+  return runSimBenchmark(args);
+#else
+  (void)args;
+  throw std::runtime_error("this build of unidyn cannot time simulations (--sim needs the cvode component and Google "
+                           "Benchmark at configure time; Debian: libsundials-dev, libbenchmark-dev)");
+#endif
+}
 
 #if defined(UNIDYN_BENCH_RUNNER)
 
@@ -49,6 +69,7 @@ std::string findRunner() {
 }
 
 int runBench(const std::vector<std::string>& args) {
+  if (wantsSim(args)) return runSim(args);
   const std::string runner = findRunner();
   std::vector<char*> argv;
   argv.push_back(const_cast<char*>(runner.c_str()));
@@ -73,7 +94,8 @@ int runBench(const std::vector<std::string>& args) {
 
 #else
 
-int runBench(const std::vector<std::string>&) {
+int runBench(const std::vector<std::string>& args) {
+  if (wantsSim(args)) return runSim(args);
   throw std::runtime_error("this build of unidyn has no benchmark runner (Google Benchmark was not found at "
                            "configure time; Debian: libbenchmark-dev)");
 }

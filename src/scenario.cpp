@@ -206,11 +206,15 @@ void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim);
 Scenario readScenarioJson(const Reader& rd, const json& j, const std::filesystem::path& directory) {
   Scenario s;
   s.path = rd.path();
-  rd.keys(j, "", {"robot", "object", "grasps", "initial", "controller", "duration", "output_step", "integrator", "baumgarte"},
+  rd.keys(j, "", {"robot", "object", "grasps", "initial", "controller", "duration", "output_step", "integrator", "baumgarte", "capture"},
           {"robot"});
-  if (j.contains("object") != j.contains("grasps"))
-    rd.error("", std::string("missing key '") + (j.contains("object") ? "grasps" : "object") +
-                     "' (a robot holding an object needs object and grasps; an open chain has neither)");
+  if (j.contains("grasps") && j.contains("capture"))
+    rd.error("capture", "a held object (grasps) is not captured: give grasps or capture, not both");
+  if (j.contains("object") != (j.contains("grasps") || j.contains("capture")))
+    rd.error("", j.contains("object") ? std::string("missing key 'grasps' (a robot holding an object needs object and grasps; "
+                                                    "one capturing it, object and capture; an open chain has neither)")
+                                      : std::string("missing key 'object' (") + (j.contains("grasps") ? "grasps" : "capture") +
+                                            " needs the object)");
 
   // ---- robot
   const json& robot = j.at("robot");
@@ -308,6 +312,27 @@ Scenario readScenarioJson(const Reader& rd, const json& j, const std::filesystem
   if (object.contains("com")) s.object.com = rd.vector3(object.at("com"), "object.com", "m, object frame");
   s.object.inertia = rd.matrix3(object.at("inertia"), "object.inertia", "kg m^2, about the centre of mass, object axes");
 
+  if (j.contains("capture")) {
+    const json& c = j.at("capture");
+    rd.keys(c, "capture", {"frame", "handle", "distance"}, {"frame"});
+    ScenarioCapture sc;
+    sc.frame = rd.string(c.at("frame"), "capture.frame", "a frame name of the robot (a string)");
+    if (c.contains("handle")) {
+      const json& h = c.at("handle");
+      rd.keys(h, "capture.handle", {"position", "rpy"}, {});
+      const Vector3<double> p = h.contains("position") ? rd.vector3(h.at("position"), "capture.handle.position", "m, object frame")
+                                                       : Vector3<double>::Zero();
+      const Vector3<double> rpy = h.contains("rpy") ? rd.vector3(h.at("rpy"), "capture.handle.rpy", "roll, pitch, yaw in rad")
+                                                    : Vector3<double>::Zero();
+      sc.handle = Transform<double>::fromPose(urdf::rpyToRotation(rpy), p);
+    }
+    if (c.contains("distance")) {
+      sc.distance = rd.positive(c.at("distance"), "capture.distance", "m");
+    }
+    s.capture = sc;
+    return s;
+  }
+
   // ---- grasps
   const json& grasps = j.at("grasps");
   if (!grasps.is_array() || grasps.empty())
@@ -335,16 +360,37 @@ Scenario readScenarioJson(const Reader& rd, const json& j, const std::filesystem
 void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim) {
   if (j.contains("initial")) {
     const json& in = j.at("initial");
-    rd.keys(in, "initial", {"q", "v"}, {});
+    rd.keys(in, "initial", {"q", "v", "object"}, {});
     if (in.contains("q")) sim.q = rd.numbers(in.at("q"), "initial.q", "an array of nq numbers");
     if (in.contains("v")) sim.v = rd.numbers(in.at("v"), "initial.v", "an array of nv numbers");
+    if (in.contains("object")) {
+      if (!j.contains("capture"))
+        rd.error("initial.object", "is for a captured object (capture); a held object's pose follows from the grasps");
+      const json& o = in.at("object");
+      rd.keys(o, "initial.object", {"position", "rpy", "twist"}, {"position"});
+      const Vector3<double> p = rd.vector3(o.at("position"), "initial.object.position", "m, world axes");
+      const Vector3<double> rpy =
+          o.contains("rpy") ? rd.vector3(o.at("rpy"), "initial.object.rpy", "roll, pitch, yaw in rad") : Vector3<double>::Zero();
+      sim.object_pose = Transform<double>::fromPose(urdf::rpyToRotation(rpy), p);
+      if (o.contains("twist")) {
+        const Eigen::VectorXd t = rd.numbers(o.at("twist"), "initial.object.twist", "6 numbers: ω, v in object axes");
+        if (t.size() != 6)
+          rd.error("initial.object.twist", "expected 6 numbers (ω, v in object axes), got " + std::to_string(t.size()));
+        sim.object_twist = t;
+      }
+    }
   }
   if (j.contains("controller")) {
     const json& c = j.at("controller");
-    rd.keys(c, "controller", {"type", "kp", "kd", "base_kp", "base_kd", "null_kd", "target", "path", "time", "period"}, {"type"});
+    rd.keys(c, "controller", {"type", "kp", "kd", "base_kp", "base_kd", "null_kd", "rotation_kp", "rotation_kd", "target", "path", "time", "period"},
+            {"type"});
     ScenarioController& sc = sim.controller;
-    const std::vector<std::string> types{"none", "pd", "computed_torque"};
-    sc.type = rd.string(c.at("type"), "controller.type", "one of none, pd, computed_torque (a string)");
+    const std::vector<std::string> types{"none", "pd", "computed_torque", "capture"};
+    sc.type = rd.string(c.at("type"), "controller.type", "one of none, pd, computed_torque, capture (a string)");
+    if (sc.type == "capture" && !j.contains("capture"))
+      rd.error("controller.type", "a capture controller needs the scenario's capture (the hand and the handle)");
+    if ((sc.type == "computed_torque" || sc.type == "pd") && j.contains("capture"))
+      rd.error("controller.type", sc.type + " does not drive a capture (use capture or none)");
     if (std::find(types.begin(), types.end(), sc.type) == types.end()) {
       const std::string guess = closestName(sc.type, types);
       rd.error("controller.type", "unknown controller '" + sc.type + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
@@ -360,6 +406,11 @@ void readSimulation(const Reader& rd, const json& j, ScenarioSimulation& sim) {
     gain("base_kp", sc.base_kp, "N m/rad and N/m");
     gain("base_kd", sc.base_kd, "N m s/rad and N s/m");
     gain("null_kd", sc.null_kd, "1/s");
+    gain("rotation_kp", sc.rotation_kp, "N m/rad");
+    gain("rotation_kd", sc.rotation_kd, "N m s/rad");
+    if ((c.contains("rotation_kp") || c.contains("rotation_kd")) && sc.type != "capture")
+      rd.error(std::string("controller.") + (c.contains("rotation_kp") ? "rotation_kp" : "rotation_kd"),
+               "is for a capture controller (type capture)");
     if (c.contains("target")) sc.target = rd.numbers(c.at("target"), "controller.target", "an array of nq numbers");
     if (c.contains("path")) {
       const json& p = c.at("path");
@@ -420,7 +471,8 @@ Scenario readScenarioText(const std::string& text, const std::string& label, con
   return readScenarioJson(rd, rd.parseText(text), directory);
 }
 
-LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia) {
+LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia, const std::string& extra_urdf,
+                              const std::vector<urdf::PassiveJoint>& extra_passive) {
   urdf::LoadOptions options;
   options.base = s.base;
   options.gravity = s.gravity;
@@ -429,13 +481,26 @@ LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia) {
   options.base_damping = s.base_damping;
   options.warning = [](const std::string&) {};
   // a built-in robot goes through the URDF text it writes, so it loads exactly as its file in models/ does
-  const std::string builtin =
+  std::string builtin =
       s.model.empty() ? std::string() : urdf::toUrdf(models::spaceRobot<double>({s.arms}), models::spaceRobotName(s.arms));
+  if (!extra_urdf.empty()) {  // links and joints added to the robot's text (a captured object), before its </robot>
+    if (s.model.empty()) {
+      std::ifstream in(s.urdf, std::ios::binary);
+      if (!in) fail(s.path, "robot.urdf: cannot open '" + s.urdf + "' (" + std::strerror(errno) + ")");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      builtin = ss.str();
+    }
+    const size_t end = builtin.rfind("</robot>");
+    if (end == std::string::npos) fail(s.path, (s.model.empty() ? "robot.urdf: " : "robot.model: ") + std::string("no </robot> in the URDF"));
+    builtin.insert(end, extra_urdf);
+  }
+  const bool from_text = !builtin.empty();
   const auto load = [&]() {
     try {
       urdf::LoadReport report;
-      Model<double> model = s.model.empty() ? urdf::loadModel(s.urdf, options, &report)
-                                            : urdf::loadModelFromString(builtin, options, &report, s.model);
+      Model<double> model = !from_text ? urdf::loadModel(s.urdf, options, &report)
+                                       : urdf::loadModelFromString(builtin, options, &report, s.model.empty() ? s.urdf : s.model);
       return LoadedModel{std::move(model), std::move(report)};
     } catch (const ModelError& e) {
       fail(s.path, (s.model.empty() ? "robot.urdf: " : "robot.model: ") + errorMessage(e));
@@ -443,7 +508,7 @@ LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia) {
   };
   // the joints first (a passive joint the URDF lacks is named by its scenario key), then the model with its laws
   LoadedModel plain = load();
-  if (s.passive.empty()) return plain;
+  if (s.passive.empty() && extra_passive.empty()) return plain;
   for (size_t k = 0; k < s.passive.size(); ++k) {
     const std::string& name = s.passive[k].joint;
     const std::string key = "robot.passive[" + std::to_string(k) + "].joint";
@@ -461,6 +526,7 @@ LoadedModel loadScenarioRobot(const Scenario& s, InertiaPolicy inertia) {
     fail(s.path, msg);
   }
   options.passive = s.passive;
+  options.passive.insert(options.passive.end(), extra_passive.begin(), extra_passive.end());
   return load();
 }
 

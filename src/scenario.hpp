@@ -21,10 +21,11 @@
 // space_robot.hpp), loaded through the same URDF path. robot.base_stiffness and robot.base_damping (a flexible
 // base's Kb, Db: 6 numbers, the diagonal, or 6 rows of 6; angular first) go to the loader too. A scenario without
 // object and grasps is an open chain (both or neither). `unidyn sim` reads five more keys (sim.cpp):
-//   "initial": {"q": [nq], "v": [nv]}, "controller": {"type": "none" | "pd" | "computed_torque", ...},
+//   "initial": {"q": [nq], "v": [nv], "object": {"position", "rpy", "twist"}}, "controller": {"type": "none" | "pd" | "computed_torque", ...},
 //   "duration": s, "output_step": s, "integrator": {"method", "rtol", "atol", "max_step", "step", "max_steps",
 //   "project"},
-//   "baumgarte": {"kp", "kd"}
+//   "baumgarte": {"kp", "kd"},
+//   "capture": {"frame": "arm1_ee", "handle": {"position", "rpy"}, "distance": m}
 // `unidyn eval` ignores them.
 
 #include <optional>
@@ -47,12 +48,22 @@ struct ScenarioController {
   std::string type = "none";           // none | pd | computed_torque
   double kp = 0, kd = 0;               // joint (pd, open-chain computed_torque) or object-pose gains
   double base_kp = 0, base_kd = 0;     // pd: the free-flying base's thrusters hold its initial pose
-  double null_kd = 0;                  // computed_torque with an object: joint damping in the arms' null space
+  double null_kd = 0;                  // computed_torque with an object: joint damping in the arms' null space;
+                                       // capture: joint damping
+  double rotation_kp = 0, rotation_kd = 0;  // capture: the hand's attitude toward the handle's (N m/rad, N m s/rad)
   std::optional<Eigen::VectorXd> target;  // nq: the configuration to reach (default: the initial one)
   Vector3<double> translation = Vector3<double>::Zero();  // computed_torque with an object: its path, world axes
   Vector3<double> rpy = Vector3<double>::Zero();          // ... and its rotation about object axes (rad)
   double time = 0;                     // computed_torque: the path's duration (min-jerk), 0: a step
   double period = 0;                   // > 0: sampled every period and held (zero-order hold)
+};
+
+/// `capture`: a free object (object without grasps) that a robot frame, the hand, closes on (sim.cpp: the capture
+/// run). The hand welds to the object where it is when its origin comes within `distance` of the handle's.
+struct ScenarioCapture {
+  std::string frame;                                 // capture.frame: the robot frame that closes
+  Transform<double> handle = Transform<double>::Identity();  // capture.handle: object frame → handle frame
+  double distance = 0.02;                            // capture.distance (m)
 };
 
 /// `integrator`: each key optional; the command line overrides them.
@@ -66,6 +77,8 @@ struct ScenarioIntegrator {
 /// What `unidyn sim` reads beyond the system: initial state, controller, time span, integrator.
 struct ScenarioSimulation {
   std::optional<Eigen::VectorXd> q, v;  // initial.q (nq), initial.v (nv): sizes are checked against the robot
+  Transform<double> object_pose = Transform<double>::Identity();  // initial.object {position, rpy}: world → object
+  Vector6<double> object_twist = Vector6<double>::Zero();         // initial.object.twist: body twist, angular first
   ScenarioController controller;
   std::optional<double> duration, output_step;
   ScenarioIntegrator integrator;
@@ -85,8 +98,11 @@ struct Scenario {
   std::vector<urdf::PassiveJoint> passive;            // robot.passive, in the file's order
   RigidObject<double> object;          // object
   std::vector<ScenarioGrasp> grasps;   // grasps, in the file's order (grasp 0 defines the object's pose)
+  std::optional<ScenarioCapture> capture;  // capture: the object is free until the hand closes on it
   /// A robot holding an object (object and grasps given), rather than an open chain (neither).
   bool closed() const { return !grasps.empty(); }
+  /// A free object that the robot captures (object and capture given, no grasps).
+  bool capturing() const { return capture.has_value(); }
 };
 
 /// True if `path` names a scenario (a .json file) rather than a URDF.
@@ -100,7 +116,10 @@ Scenario readScenarioText(const std::string& text, const std::string& label, con
 
 /// The robot of a scenario, loaded with its base mode, gravity and passive joints and the inertia policy; a
 /// passive joint the URDF does not have (or its base joint) is an error naming `robot.passive[k].joint`.
-LoadedModel loadScenarioRobot(const Scenario& scenario, InertiaPolicy inertia = InertiaPolicy::Keep);
+/// extra_urdf: links and joints inserted into the robot's URDF text before it is read (a captured object on a
+/// floating joint), with their passive laws in extra_passive.
+LoadedModel loadScenarioRobot(const Scenario& scenario, InertiaPolicy inertia = InertiaPolicy::Keep,
+                              const std::string& extra_urdf = "", const std::vector<urdf::PassiveJoint>& extra_passive = {});
 
 /// The scenario's grasps on `model` (frame names to ids): a frame the robot does not have is an error naming
 /// `grasps[e].frame` and the frame.

@@ -99,6 +99,18 @@ std::vector<BuiltinScenario> make() {
   "initial": {"q": [)" + free_base + arm_q + R"(]},
   "controller": {"type": "computed_torque", "kp": 25, "kd": 10, "target": [)" + free_base + arm_target + R"(], "time": 4},
   "duration": 6, "output_step": 0.01)")});
+  all.push_back({"capture", "one free-floating arm closes on a tumbling 30 kg object, welds to it and damps the motion",
+                 wrap(R"(
+  "robot": {"model": "space_robot", "arms": 1, "base": "free-floating", "gravity": [0, 0, 0]},
+  "object": {"mass": 30, "com": [0, 0, 0], "inertia": [[1.2, 0, 0], [0, 1.0, 0], [0, 0, 0.8]]},
+  "capture": {"frame": "arm1_ee", "handle": {"position": [0, 0, -0.3], "rpy": [0, 0, 0]}, "distance": 0.01},
+  "initial": {"q": [)" + free_base + arm_q + R"(],
+              "object": {"position": [0.31795, 2.861691, -0.258368], "rpy": [-1.834805, 0.088051, -0.771562],
+                         "twist": [0.05, -0.03, 0.08, 0.01, 0.0, -0.02]}},
+  "controller": {"type": "capture", "kp": 100, "kd": 40, "null_kd": 2},
+  "duration": 10, "output_step": 0.01,
+  "integrator": {"method": "adams", "rtol": 1e-10, "atol": 1e-12},
+  "baumgarte": {"kp": 100, "kd": 20})")});
   return all;
 }
 

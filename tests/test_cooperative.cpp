@@ -4,6 +4,8 @@
 
 #include "support/random_model.hpp"
 #include "unidyn/algorithm/cooperative.hpp"
+#include "unidyn/algorithm/energy.hpp"
+#include "unidyn/algorithm/impact.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/models/space_robot.hpp"
 #include "unidyn/reference/closed_chain.hpp"
@@ -497,4 +499,235 @@ TEST_CASE("passive elastic and free joints (flexible and underactuated arms) in 
     const VectorX<double> G_fe = ws.G * ws.fe;
     CHECK(relErr(VectorX<double>(-graspWrenchResponse(sys, data, ws, ws.fe)), G_fe) < 1e-9);
   }
+}
+
+// ---- the plastic weld impact between two frames of one model (algorithm/impact.hpp) ---------------------------
+
+namespace {
+
+// The capture scene: a free-floating base, a 7R arm from it ending in the frame "hand", and an object on a free
+// joint from the base (so it moves freely until the weld) with the frame "handle". Parameters from the seed, so two
+// calls with one seed differ only in gravity.
+Model<double> captureScene(unsigned seed, bool gravity) {
+  test::RandomTree<double> rt(seed);
+  ModelBuilder<double> b;
+  b.setBase("base", rt.inertia(50, 200), BaseMode::FreeFloating);
+  std::string parent = "base";
+  for (int k = 1; k <= 7; ++k) {
+    const std::string name = "link" + std::to_string(k);
+    b.addBody(name, parent, "joint" + std::to_string(k),
+              Joint<double>::revolute(k % 2 ? Vector3<double>::UnitZ() : Vector3<double>::UnitY()), rt.transform(0.4),
+              rt.inertia(1, 10));
+    parent = name;
+  }
+  b.addFrame("hand", "link7", rt.transform(0.1), true);
+  b.addBody("object", "base", "object_joint", Joint<double>::free(), rt.transform(1.5), rt.inertia(5, 30));
+  b.addFrame("handle", "object", rt.transform(0.2));
+  if (gravity) b.setGravity(Vector3<double>(0, 0, -9.81));
+  return b.build();
+}
+
+// World → frame f (after forwardKinematics).
+Transform<double> framePose(const Model<double>& model, const Data<double>& data, Index f) {
+  return model.frame(f).placement * data.X_world[model.frame(f).body];
+}
+
+// The ModelError message of call(), or a marker that none was thrown.
+template <typename F>
+std::string modelErrorOf(F&& call) {
+  try {
+    call();
+  } catch (const ModelError& e) {
+    return e.what();
+  }
+  return "(no ModelError)";
+}
+
+}  // namespace
+
+TEST_CASE("weld impact, closed form: two free bodies welded at one point move with the momentum-conserving twist") {
+  test::RandomTree<double> rt(41);
+  double worst_twist = 0, worst_energy = 0, worst_impulse = 0, worst_residual = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    CAPTURE(trial);
+    const RigidInertia<double> I1 = rt.inertia(5, 20), I2 = rt.inertia(1, 5);
+    const Transform<double> X_T = rt.transform(1.0), Pa = rt.transform(0.3);
+    const Transform<double> turn = Transform<double>::rotation(rt.rotation());
+    const auto build = [&](const Transform<double>& Pb) {
+      ModelBuilder<double> b;
+      b.setBase("one", I1, BaseMode::FreeFloating);
+      b.addBody("two", "one", "two_joint", Joint<double>::free(), X_T, I2);
+      b.addFrame("a", "one", Pa);
+      b.addFrame("b", "two", Pb);
+      return b.build();
+    };
+    const Model<double> probe = build(Transform<double>());
+    const VectorX<double> q = rt.config(probe);
+    Data<double> d0(probe);
+    forwardKinematics(probe, d0, q);
+    // frame b at frame a's origin, its axes turned: X_wb = turn X_wa, so Pb = turn Pa X_w1 X_w2⁻¹
+    const Model<double> model = build(turn * (Pa * d0.X_world[0]) * d0.X_world[1].inverse());
+    const Index a = model.frameId("a"), b = model.frameId("b");
+    Data<double> data(model);
+    WeldImpactWorkspace<double> ws(model);
+    forwardKinematics(model, data, q);
+    REQUIRE((framePose(model, data, b).r - framePose(model, data, a).r).norm() < 1e-14);
+
+    VectorX<double> v = 2 * rt.velocity(model);
+    forwardKinematics(model, data, q, v);
+    // world coordinates about the world origin: twists X⁻¹ V, inertias Xᵀ I X; V = (I1 + I2)⁻¹ (I1 V1 + I2 V2)
+    const Transform<double> X1 = data.X_world[0], X2 = data.X_world[1];
+    const Matrix6<double> I1w = I1.transformedBack(X1).toMatrix(), I2w = I2.transformedBack(X2).toMatrix();
+    const Vector6<double> V1 = X1.applyInverse(data.V[0]).data, V2 = X2.applyInverse(data.V[1]).data;
+    const Vector6<double> V = (I1w + I2w).ldlt().solve(I1w * V1 + I2w * V2);
+    const double T_before = 0.5 * (V1.dot(I1w * V1) + V2.dot(I2w * V2)), T_after = 0.5 * V.dot((I1w + I2w) * V);
+    const Motion<double> body1_before = data.V[0], body2_before = data.V[1];
+
+    weldImpact(model, data, ws, q, v, a, b);
+    forwardKinematics(model, data, q, v);
+    const double e1 = relErr(X1.applyInverse(data.V[0]).data, V), e2 = relErr(X2.applyInverse(data.V[1]).data, V);
+    CHECK(e1 < 1e-12);
+    CHECK(e2 < 1e-12);
+    const double e_energy = std::abs(ws.energy_lost - (T_before - T_after)) / T_before;
+    CHECK(ws.energy_lost > 0);
+    CHECK(e_energy < 1e-12);
+    // the impulse: λ on body two at frame b, −X_abᵀ λ on body one at frame a (the free joint carries nothing)
+    const Force<double> lambda(ws.impulse);
+    const Vector6<double> dp2 = (I2 * (data.V[1] - body2_before)).data, dp1 = (I1 * (data.V[0] - body1_before)).data;
+    const double e_imp2 = relErr(dp2, model.frame(b).placement.applyTranspose(lambda).data);
+    const double e_imp1 = relErr(dp1, model.frame(a).placement.applyTranspose(-ws.X_ab.applyTranspose(lambda)).data);
+    CHECK(e_imp1 < 1e-12);
+    CHECK(e_imp2 < 1e-12);
+    CHECK(ws.residual < 1e-12 * std::max(1.0, V.cwiseAbs().maxCoeff()));
+    worst_twist = std::max({worst_twist, e1, e2});
+    worst_energy = std::max(worst_energy, e_energy);
+    worst_impulse = std::max({worst_impulse, e_imp1, e_imp2});
+    worst_residual = std::max(worst_residual, ws.residual);
+  }
+  WARN("closed form: twist " << worst_twist << ", energy lost " << worst_energy << " (relative to T-), impulse "
+                             << worst_impulse << ", |G v+| " << worst_residual);
+}
+
+TEST_CASE("weld impact, capture: a free-floating 7R arm's hand welds to a free object; momentum kept, G v+ = 0") {
+  const Model<double> model = captureScene(43, false), heavy = captureScene(43, true);
+  REQUIRE(heavy.gravity().norm() > 0);
+  const Index hand = model.frameId("hand"), handle = model.frameId("handle");
+  const Index nv = model.nv();
+  REQUIRE(nv == 6 + 7 + 6);
+  Data<double> data(model), dg(heavy), fk(model);
+  WeldImpactWorkspace<double> ws(model), wg(heavy);
+  test::RandomTree<double> rt(44);
+  double worst_momentum = 0, worst_residual = 0, worst_gap = 0, worst_energy = 0, worst_ortho = 0, worst_repeat = 0,
+         worst_gravity = 0, least_loss = 1;
+  for (int trial = 0; trial < 6; ++trial) {
+    CAPTURE(trial);
+    const VectorX<double> q = rt.config(model), v0 = 2 * rt.velocity(model);
+    forwardKinematics(model, fk, q, v0);
+    const Vector6<double> h0 = spatialMomentum(model, fk).data;
+    const double T0 = kineticEnergy(model, fk);
+    const Transform<double> X_ab = framePose(model, fk, handle) * framePose(model, fk, hand).inverse();
+    const auto gapOf = [&](const Data<double>& d) {  // twist of b minus a's carried rigidly to b
+      return Vector6<double>((frameVelocity(model, d, handle, ReferenceFrame::Local) -
+                              X_ab.apply(frameVelocity(model, d, hand, ReferenceFrame::Local))).data);
+    };
+    const double gap0 = gapOf(fk).cwiseAbs().maxCoeff();
+
+    VectorX<double> v = v0;
+    weldImpact(model, data, ws, q, v, hand, handle);
+    forwardKinematics(model, fk, q, v);
+    const Vector6<double> h1 = spatialMomentum(model, fk).data;
+    const double T1 = kineticEnergy(model, fk);
+
+    // total spatial momentum (world): the weld impulse is internal
+    const double e_mom = relErr(h1, h0);
+    CHECK(e_mom < 1e-12);
+    // G v+ = 0, by the workspace's G and independently by the frame twists, relative to the gap before
+    const double e_res = ws.residual / gap0, e_gap = gapOf(fk).cwiseAbs().maxCoeff() / gap0;
+    CHECK(e_res < 1e-12);
+    CHECK(e_gap < 1e-12);
+    // the kinetic energy drops, by energy_lost
+    CHECK(T1 < T0);
+    const double e_energy = std::abs((T0 - T1) - ws.energy_lost) / T0;
+    CHECK(e_energy < 1e-12);
+    // M-orthogonality: M (v+ − v−) is orthogonal to every velocity the weld allows (the null space of G, here built
+    // from the frame Jacobians anew); per kernel vector n the cosine |nᵀ M Δv| / (|n| |M Δv|)
+    const MatrixX<double> M = crba(model, fk, q);
+    forwardKinematics(model, fk, q);
+    Matrix6X<double> Ja(6, nv), Jb(6, nv);
+    frameJacobian(model, fk, hand, ReferenceFrame::Local, Ja);
+    frameJacobian(model, fk, handle, ReferenceFrame::Local, Jb);
+    const MatrixX<double> G = Jb - X_ab.toMatrix() * Ja;
+    const MatrixX<double> N = Eigen::FullPivLU<MatrixX<double>>(G).kernel();
+    REQUIRE(N.cols() == nv - 6);
+    const VectorX<double> Mdv = M * (v - v0);
+    double e_ortho = 0;
+    for (Index k = 0; k < N.cols(); ++k)
+      e_ortho = std::max(e_ortho, std::abs(N.col(k).dot(Mdv)) / (N.col(k).norm() * Mdv.norm()));
+    CHECK(e_ortho < 1e-12);
+    // welding again changes nothing
+    VectorX<double> v2 = v;
+    weldImpact(model, data, ws, q, v2, hand, handle);
+    const double e_repeat = relErr(v2, v);
+    CHECK(e_repeat < 1e-12);
+    CHECK(ws.energy_lost < 1e-12 * T0);
+    // gravity plays no part in an impulse
+    VectorX<double> vg = v0;
+    weldImpact(heavy, dg, wg, q, vg, hand, handle);
+    const double e_gravity = relErr(vg, v);
+    CHECK(e_gravity <= 1e-15);
+    worst_momentum = std::max(worst_momentum, e_mom);
+    worst_residual = std::max(worst_residual, e_res);
+    worst_gap = std::max(worst_gap, e_gap);
+    worst_energy = std::max(worst_energy, e_energy);
+    worst_ortho = std::max(worst_ortho, e_ortho);
+    worst_repeat = std::max(worst_repeat, e_repeat);
+    worst_gravity = std::max(worst_gravity, e_gravity);
+    least_loss = std::min(least_loss, (T0 - T1) / T0);
+  }
+  WARN("capture: momentum " << worst_momentum << ", |G v+|/|G v-| " << worst_residual << " (twists " << worst_gap
+                            << "), energy " << worst_energy << ", M-orthogonality " << worst_ortho << ", repeat "
+                            << worst_repeat << ", gravity " << worst_gravity << "; least relative loss " << least_loss);
+}
+
+TEST_CASE("weld impact, errors: one body, frame out of range, wrong sizes, another model's workspace, no relative motion") {
+  using Catch::Matchers::Contains;
+  const Model<double> model = captureScene(43, false);
+  Data<double> data(model);
+  WeldImpactWorkspace<double> ws(model);
+  test::RandomTree<double> rt(45);
+  const VectorX<double> q = rt.config(model), v0 = rt.velocity(model);
+  VectorX<double> v = v0;
+  const Index hand = model.frameId("hand"), handle = model.frameId("handle"), link7 = model.frameId("link7");
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws, q, v, link7, hand); }),
+             Contains("frames 'link7' and 'hand' are on the same body 'link7'"));
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws, q, v, hand, model.frames()); }),
+             Contains("frame index " + std::to_string(model.frames()) + " is out of range (the model has " +
+                      std::to_string(model.frames()) + " frames)"));
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws, q, v, Index(-1), handle); }),
+             Contains("frame index -1 is out of range"));
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws, VectorX<double>(q.head(model.nq() - 1)), v, hand, handle); }),
+             Contains("q has " + std::to_string(model.nq() - 1) + " entries") &&
+                 Contains("nq = " + std::to_string(model.nq())));
+  VectorX<double> v_long(model.nv() + 1);
+  v_long.setZero();
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws, q, v_long, hand, handle); }),
+             Contains("v " + std::to_string(model.nv() + 1)) && Contains("nv = " + std::to_string(model.nv())));
+  const Model<double> other = rt.tree(BaseMode::FreeFloating, 3);
+  WeldImpactWorkspace<double> ws_other(other);
+  CHECK_THAT(modelErrorOf([&] { weldImpact(model, data, ws_other, q, v, hand, handle); }),
+             Contains("workspace was made for nv = " + std::to_string(other.nv())));
+  CHECK(v == v0);  // refused calls leave v alone
+
+  // a fixed base and one revolute link: the link can only turn about its axis relative to the base, so no weld
+  // impulse is determined in the other five directions
+  ModelBuilder<double> b;
+  b.setBase("ground", rt.inertia(), BaseMode::Fixed);
+  b.addBody("wheel", "ground", "axle", Joint<double>::revolute(Vector3<double>::UnitZ()), rt.transform(), rt.inertia());
+  b.addFrame("rim", "wheel", rt.transform(0.2));
+  const Model<double> wheel = b.build();
+  Data<double> dw(wheel);
+  WeldImpactWorkspace<double> ww(wheel);
+  VectorX<double> qw = neutral(wheel), vw = VectorX<double>::Ones(1);
+  CHECK_THAT(modelErrorOf([&] { weldImpact(wheel, dw, ww, qw, vw, wheel.frameId("ground"), wheel.frameId("rim")); }),
+             Contains("frames 'ground' and 'rim' cannot move relative to each other"));
 }

@@ -25,6 +25,7 @@
 #include "unidyn/algorithm/dynamics.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/cooperative.hpp"
+#include "unidyn/algorithm/impact.hpp"
 
 #define UNIDYN_VERSION_MAJOR 0
 #define UNIDYN_VERSION_MINOR 1

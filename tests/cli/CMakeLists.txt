@@ -126,6 +126,9 @@ if(TARGET unidyn_bench_runner)
   target_compile_features(test_bench PRIVATE cxx_std_17)
   target_compile_definitions(test_bench PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cli>")
   add_dependencies(test_bench unidyn_cli unidyn_bench_runner)
+  if(TARGET unidyn::cvode)
+    target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_SIM_BENCH=1)  # `unidyn bench --sim` is built
+  endif()
   add_test(NAME bench COMMAND test_bench)
 endif()
 

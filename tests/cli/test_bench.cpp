@@ -125,3 +125,55 @@ TEST_CASE("unidyn bench: command-line errors", "[bench]") {
     CHECK_THAT(r.err, Contains(c.message));
   }
 }
+
+#if defined(UNIDYN_TEST_SIM_BENCH)
+TEST_CASE("unidyn bench --sim --json: the whole run and its parts, per tolerance", "[bench]") {
+  const nlohmann::json j = benchJson({"bench", "--sim", "--rtol", "1e-6,1e-8", "--atol", "1e-8,1e-10", "--min-time",
+                                      "0.01", "--repetitions", "1", "--json"});
+  CHECK(j["scenario"] == "default");
+  CHECK(j["method"] == "adams");
+  CHECK(j["duration"].get<double>() == 10.0);
+  REQUIRE(j["runs"].size() == 2);
+  for (size_t k = 0; k < 2; ++k) {
+    const nlohmann::json& r = j["runs"][k];
+    INFO(r.dump());
+    CHECK(r["rtol"].get<double>() == (k == 0 ? 1e-6 : 1e-8));
+    CHECK(r["atol"].get<double>() == (k == 0 ? 1e-8 : 1e-10));
+    CHECK(r["error"].is_null());
+    CHECK(r["rhs_evals"].get<long>() > 50);
+    CHECK(r["steps"].get<long>() > 10);
+    const double run_s = r["run_s"].get<double>(), rtf = r["realtime_factor"].get<double>();
+    CHECK(run_s > 0);
+    CHECK(rtf * run_s == Approx(10.0));
+    CHECK(r["run_us_per_rhs"].get<double>() == Approx(1e6 * run_s / r["rhs_evals"].get<double>()));
+    // the parts: an evaluation costs more than its dynamics alone, and the controller has a cost of its own
+    CHECK(r["rhs_us"].get<double>() > 0);
+    CHECK(r["dynamics_us"].get<double>() > 0);
+    CHECK(r["controller_us"].get<double>() > 0);
+    CHECK(r["integrator_us_per_rhs"].get<double>() ==
+          Approx(r["run_us_per_rhs"].get<double>() - r["rhs_us"].get<double>()));
+  }
+  // the tighter tolerance takes more evaluations
+  CHECK(j["runs"][1]["rhs_evals"].get<long>() > j["runs"][0]["rhs_evals"].get<long>());
+}
+
+TEST_CASE("unidyn bench --sim: the table, a built-in scenario, errors", "[bench]") {
+  const std::vector<std::string> args{"bench", "--sim", "--scenario", "fixed-arm", "--min-time", "0.01", "--repetitions", "1"};
+  const Run r = runCli(args);
+  INFO(show(args, r));
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("unidyn bench --sim: fixed-arm"));
+  CHECK_THAT(r.out, Contains("real-time"));
+  CHECK_THAT(r.out, Contains("integrator us/RHS"));
+  const auto error = [](const std::vector<std::string>& a, const std::string& message) {
+    const Run e = runCli(a);
+    INFO(show(a, e));
+    CHECK(e.status == 2);
+    CHECK_THAT(e.err, Contains(message));
+  };
+  error({"bench", "--sim", "--rtol", "1e-8,0"}, "bad --rtol value '0'");
+  error({"bench", "--sim", "--rtol", "1e-8,1e-9,1e-10", "--atol", "1e-9,1e-10"}, "--atol: 2 values for 3 --rtol values");
+  error({"bench", "--sim", "--scenario", "defualt"}, "did you mean 'default'?");
+  error({"bench", "--sim", "robot.urdf"}, "--sim times a scenario (a .json file)");
+}
+#endif

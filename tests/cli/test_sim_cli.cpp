@@ -153,6 +153,72 @@ TEST_CASE("sim: the command line overrides the scenario; a printed scenario runs
   CHECK(c.at("atol").get<double>() == 1e-8);
 }
 
+TEST_CASE("sim: capture — the hand closes on the tumbling object, the weld keeps total momentum", "[sim]") {
+  const TempDir tmp;
+  const std::string csv = tmp.path() + "/capture.csv";
+  const json j = runJson({"sim", "--scenario", "capture", "--json", "--csv", csv, "--quiet"});
+  INFO(j.dump());
+  CHECK(j.at("status") == "ok");
+  REQUIRE(!j.at("capture").is_null());  // the hand closed
+  const json& cap = j.at("capture");
+  const double t_capture = cap.at("time").get<double>();
+  CHECK(t_capture > 0.5);
+  CHECK(t_capture < 5.0);
+  CHECK(cap.at("distance").get<double>() == Approx(0.01).margin(1e-6));  // root finding stops on capture.distance
+  CHECK(cap.at("energy_lost").get<double>() > 0);  // a perfectly plastic impact
+  CHECK(cap.at("momentum_jump").get<double>() <= 1e-12);
+  CHECK(cap.at("twist_mismatch").get<double>() <= 1e-12);  // hand and handle move as one after the weld
+  CHECK(j.at("momentum_drift").get<double>() <= 1e-9);  // over the whole run, the impact included
+  CHECK(j.at("constraint_error").get<double>() <= 1e-9);
+  const Csv c = readCsv(csv);
+  REQUIRE(c.rows.size() == 1001);  // the output grid t = 0, 0.01, ..., 10: no extra row at the capture instant
+  for (size_t r = 0; r < c.rows.size(); ++r) CHECK(c.rows[r][0] == Approx(0.01 * static_cast<double>(r)).margin(1e-12));
+  CHECK(c.rows.back()[0] == 10.0);
+  const size_t ce = c.col("constraint_error"), cd = c.col("capture_distance");
+  size_t before = 0, after = 0;
+  for (const std::vector<double>& row : c.rows) {
+    INFO("t = " << row[0]);
+    if (row[0] < t_capture) {  // an open chain: no constraint yet, and the hand never nearer than the capture distance
+      ++before;
+      CHECK(std::isnan(row[ce]));
+      CHECK(row[cd] > 0.01 - 1e-9);
+    } else {
+      ++after;
+      CHECK(std::isfinite(row[ce]));
+      CHECK(row[ce] <= 1e-9);
+    }
+  }
+  CHECK(before > 0);
+  CHECK(after > 0);
+}
+
+TEST_CASE("sim: capture scenario errors name the key", "[sim]") {
+  json s = builtin("capture");
+  s["grasps"] = json::array({{{"frame", "arm1_ee"}, {"placement", {{"position", {0, 0, 0.1}}, {"rpy", {0, 0, 0}}}}}});
+  checkScenarioError(s.dump(), "capture: a held object (grasps) is not captured: give grasps or capture, not both");
+  s = builtin("capture");
+  s.erase("object");
+  checkScenarioError(s.dump(), "missing key 'object' (capture needs the object)");
+  s = builtin("capture");  // an open chain with an object's initial state
+  s.erase("capture");
+  s.erase("object");
+  s["controller"] = {{"type", "none"}};
+  checkScenarioError(s.dump(), "initial.object: is for a captured object (capture)");
+  s = builtin("default");  // a held object's pose follows from the grasps
+  s["initial"]["object"] = {{"position", {0, 1, 0}}};
+  checkScenarioError(s.dump(), "initial.object: is for a captured object (capture)");
+  s = builtin("capture");
+  s["controller"] = {{"type", "pd"}, {"kp", 20}, {"kd", 10}};
+  checkScenarioError(s.dump(), "controller.type: pd does not drive a capture (use capture or none)");
+  s = builtin("capture");
+  s["capture"]["frame"] = "arm1_eef";
+  checkScenarioError(s.dump(), "capture.frame: the robot has no frame 'arm1_eef' (did you mean 'arm1_ee'?)");
+  s = builtin("capture");
+  s["integrator"] = {{"method", "rk4"}};
+  checkScenarioError(s.dump(), "integrator.method: a capture finds the moment the hand closes by CVODE's root finding; "
+                               "rk4 has none (use adams or bdf)");
+}
+
 TEST_CASE("sim: a URDF with a base mode and a state file", "[sim]") {
   const TempDir tmp;
   const std::string urdf = std::string(UNIDYN_SOURCE_DIR) + "/models/space_robot_1arm.urdf";
