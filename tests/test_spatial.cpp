@@ -1,5 +1,7 @@
 // Spatial algebra identities on random values, for several scalar types.
 #include <catch2/catch.hpp>
+#include <limits>
+#include <random>
 
 #include "support/random_model.hpp"
 
@@ -275,4 +277,46 @@ TEST_CASE("expSE3 and logSE3 keep full precision at small angles (regression: 3e
   WARN("expSE3 translation error " << e_exp << ", logSE3 error " << e_log << " (against long double)");
   CHECK(e_exp < 5e-16);
   CHECK(e_log < 5e-16);
+}
+
+TEST_CASE("sinCos: within 2.5 ulp of a long-double sin and cos, libm's beyond 1e5 and for non-finite x", "[spatial]") {
+  // ulps of the exact value's magnitude (a long-double reference)
+  const auto ulps = [](double got, long double exact) {
+    const double e = static_cast<double>(exact);
+    const double ulp = std::nextafter(std::abs(e), 1e300) - std::abs(e);
+    return static_cast<double>(std::abs(static_cast<long double>(got) - exact)) / std::max(ulp, 1e-320);
+  };
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> joint(-10.0, 10.0), exponent(-20.0, 5.0);
+  double worst_joint = 0, worst_wide = 0;
+  const auto check = [&](double x, double& worst) {
+    double s = 0, c = 0;
+    unidyn::sinCos(x, s, c);
+    worst = std::max({worst, ulps(s, std::sin(static_cast<long double>(x))), ulps(c, std::cos(static_cast<long double>(x)))});
+  };
+  for (int k = 0; k < 200000; ++k) check(joint(rng), worst_joint);
+  for (int k = 0; k < 200000; ++k) check((k % 2 ? 1.0 : -1.0) * std::pow(10.0, exponent(rng)), worst_wide);
+  for (int k = -2000; k <= 2000; ++k)  // next to the multiples of π/2, where the reduction cancels most
+    for (const double d : {-2.0, -1.0, 0.0, 1.0, 2.0}) check(k * 1.5707963267948966 + d * 4e-16 * std::max(1, std::abs(k)), worst_wide);
+  INFO("worst ulp: |x| <= 10: " << worst_joint << ", |x| <= 1e5: " << worst_wide);
+  CHECK(worst_joint <= 1.6);
+  CHECK(worst_wide <= 2.5);
+  // outside the fast path: libm's values exactly
+  for (const double x : {1e5 + 1.0, -3e7, 1e300, -1e300}) {
+    double s = 0, c = 0;
+    unidyn::sinCos(x, s, c);
+    CHECK(s == std::sin(x));
+    CHECK(c == std::cos(x));
+  }
+  double s = 0, c = 0;
+  unidyn::sinCos(std::numeric_limits<double>::quiet_NaN(), s, c);
+  CHECK((std::isnan(s) && std::isnan(c)));
+  unidyn::sinCos(std::numeric_limits<double>::infinity(), s, c);
+  CHECK((std::isnan(s) && std::isnan(c)));
+  unidyn::sinCos(0.0, s, c);
+  CHECK((s == 0.0 && c == 1.0));
+  // other scalars take their own sin and cos
+  long double sl = 0, cl = 0;
+  unidyn::sinCos(0.5L, sl, cl);
+  CHECK((sl == std::sin(0.5L) && cl == std::cos(0.5L)));
 }

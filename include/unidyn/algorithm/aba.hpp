@@ -58,8 +58,9 @@ template <typename S, typename Q, typename V, typename T>
 const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
                       const Eigen::MatrixBase<T>& tau, const std::vector<Force<S>>* fext = nullptr) {
   // base to tip: placements, twists, velocity-product accelerations, rigid-body inertias and bias forces
+  detail::linkTransforms(model, data, q);
   for (Index i = 0; i < model.bodies(); ++i) {
-    const Motion<S> vJ = detail::velocityStep(model, data, i, q, v);
+    const Motion<S> vJ = detail::velocityStep(model, data, i, v);
     data.c[i] = model.parent(i) < 0 ? Motion<S>::Zero() : data.V[i].cross(vJ);
     const RigidInertia<S>& I = model.inertia(i);
     I.toMatrixInto(data.IA[i]);

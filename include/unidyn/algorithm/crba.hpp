@@ -38,10 +38,11 @@ void composeInto(const Transform<S>& X_BC, const Transform<S>& X_AB, Transform<S
 template <typename S, typename Q>
 void compositeInertiasInBase(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, Index first_dof = 0) {
   const Index N = model.bodies();
-  // base to tip: placements, base → body transforms, each body's inertia and free modes in base coordinates
+  // base to tip: placements (a loop of their own: detail::linkTransforms), then base → body transforms, each
+  // body's inertia and free modes in base coordinates
+  detail::linkTransforms(model, data, q);
   for (Index i = 0; i < N; ++i) {
     const Joint<S>& j = model.joint(i);
-    linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
     const Index p = model.parent(i);
     const Index iv = model.vIndex(i);
     if (p < 0) {

@@ -7,14 +7,23 @@
 namespace unidyn {
 
 namespace detail {
-/// Body i of the base-to-tip velocity pass that rnea and aba share: data.X_up[i] and the twist
-/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ. (forwardKinematics still
-/// has its own loop: it also keeps X_J and X_world, so it forms X_up from X_J rather than by linkTransformInto.)
-template <typename S, typename Q, typename V>
-Motion<S> velocityStep(const Model<S>& model, Data<S>& data, Index i, const Eigen::MatrixBase<Q>& q,
-                       const Eigen::MatrixBase<V>& v) {
+/// Every body's link transform data.X_up[i] = X_J(q) X_T, in a loop of its own: the joints' sin and cos do not
+/// depend on each other, so the processor overlaps them here, where inside a recursion each waited on the body
+/// before (perf: a revolute joint's sin and cos were a fifth of RNEA's and CRBA's time on the 8-arm robot).
+/// (forwardKinematics has its own loop: it also keeps X_J and X_world, so it forms X_up from X_J.)
+template <typename S, typename Q>
+void linkTransforms(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  for (Index i = 0; i < model.bodies(); ++i) {
+    const Joint<S>& j = model.joint(i);
+    linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
+  }
+}
+
+/// Body i of the base-to-tip velocity pass that rnea and aba share, after linkTransforms: the twist
+/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ.
+template <typename S, typename V>
+Motion<S> velocityStep(const Model<S>& model, Data<S>& data, Index i, const Eigen::MatrixBase<V>& v) {
   const Joint<S>& j = model.joint(i);
-  linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
   const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
   const Index p = model.parent(i);
   data.V[i] = p < 0 ? vJ : data.X_up[i].apply(data.V[p]) + vJ;

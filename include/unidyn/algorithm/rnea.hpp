@@ -30,9 +30,10 @@ template <typename S, typename Q, typename V, typename Qdd>
 const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, const Eigen::MatrixBase<V>& v,
                        const Eigen::MatrixBase<Qdd>& qdd, const std::vector<Force<S>>* fext = nullptr) {
   const Motion<S> a_world = detail::gravityAcceleration(model);
-  // base to tip: placements, twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
+  // base to tip: placements, then twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
+  detail::linkTransforms(model, data, q);
   for (Index i = 0; i < model.bodies(); ++i) {
-    const Motion<S> vJ = detail::velocityStep(model, data, i, q, v);
+    const Motion<S> vJ = detail::velocityStep(model, data, i, v);
     const Joint<S>& j = model.joint(i);
     const Transform<S>& X = data.X_up[i];
     const Index p = model.parent(i);

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "unidyn/spatial/exp_log.hpp"
+#include "unidyn/spatial/sincos.hpp"
 
 namespace unidyn {
 
@@ -175,14 +176,13 @@ void jointProject(const Joint<S>& j, const Vector6<S>& f, const Eigen::MatrixBas
 /// qj: the joint's nq coordinates.
 template <typename S, typename Derived>
 Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj) {
-  using std::cos;
-  using std::sin;
   switch (j.type) {
     case JointType::Fixed:
       return Transform<S>::Identity();
     case JointType::Revolute:
     case JointType::Helical: {
-      const S c = cos(qj[0]), s = sin(qj[0]);
+      S s, c;
+      sinCos(S(qj[0]), s, c);
       const Vector3<S>& a = j.axis;
       // R = c 1 + s ã + (1 − c) a a^T; E = R^T
       const Matrix3<S> R = c * Matrix3<S>::Identity() + s * skew<S>(a) + (S(1) - c) * a * a.transpose();
@@ -195,7 +195,8 @@ Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>&
       return Transform<S>(quat.toRotationMatrix().transpose(), Vector3<S>::Zero());
     }
     case JointType::Planar: {
-      const S c = cos(qj[2]), s = sin(qj[2]);
+      S s, c;
+      sinCos(S(qj[2]), s, c);
       Matrix3<S> E;
       E << c, s, S(0), -s, c, S(0), S(0), S(0), S(1);
       return Transform<S>(E, Vector3<S>(qj[0], qj[1], S(0)));
@@ -221,8 +222,6 @@ Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>&
 template <typename S, typename Derived>
 void linkTransformInto(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, const Transform<S>& X_T,
                        Transform<S>& out) {
-  using std::cos;
-  using std::sin;
   switch (j.type) {
     case JointType::Fixed:
       out = X_T;
@@ -230,7 +229,9 @@ void linkTransformInto(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, 
     case JointType::Revolute:
       if (j.axis_index >= 0) {
         // E_J = R_a(θ)^T: rows b and d (the two others, cyclic) turn by θ (by −θ for a negative axis)
-        const S c = cos(qj[0]), s = j.axis_sign * sin(qj[0]);
+        S s, c;
+        sinCos(S(qj[0]), s, c);
+        s *= j.axis_sign;
         const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
         for (int col = 0; col < 3; ++col) {
           out.E(a, col) = X_T.E(a, col);
