@@ -28,6 +28,8 @@
 #include "unidyn/algorithm/dynamics.hpp"
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/impact.hpp"
+#include "unidyn/algorithm/jacobian.hpp"  // frameVelocity
+#include "unidyn/algorithm/kinematics.hpp"  // framePlacement
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/io/urdf_writer.hpp"
 #include "unidyn/model/configuration.hpp"
@@ -74,16 +76,6 @@ Profile minJerk(double t, double T) {
   if (t <= 0) return {0, 0, 0};
   const double u = t / T;
   return {u * u * u * (10 - 15 * u + 6 * u * u), 30 * u * u * (1 - u) * (1 - u) / T, 60 * u * (1 - u) * (1 - 2 * u) / (T * T)};
-}
-
-/// A frame's placement (world → frame) and twist (frame coordinates), after forwardKinematics with v.
-Transform<double> framePlacement(const Model<double>& model, const Data<double>& data, Index f) {
-  const Frame<double>& fr = model.frame(f);
-  return fr.placement * data.X_world[fr.body];
-}
-Motion<double> frameTwist(const Model<double>& model, const Data<double>& data, Index f) {
-  const Frame<double>& fr = model.frame(f);
-  return fr.placement.apply(data.V[fr.body]);
 }
 
 /// The robot's coordinates inside the capture model (the robot with the object on a floating joint): q and v
@@ -235,7 +227,7 @@ class CaptureController {
   void approach(const VectorXd& qc, const VectorXd& vc, VectorXd& tau) {
     forwardKinematics(cm_, data_c_, qc, vc);
     const Transform<double> X_h = framePlacement(cm_, data_c_, hand_c_);
-    const Motion<double> V_h = frameTwist(cm_, data_c_, hand_c_);
+    const Motion<double> V_h = frameVelocity(cm_, data_c_, hand_c_, ReferenceFrame::Local);
     const Transform<double> X_d = handle_ * data_c_.X_world[map_.object_body];  // world → handle
     const Motion<double> V_d = handle_.apply(data_c_.V[map_.object_body]);
     const Transform<double> X_hd = X_d * X_h.inverse();  // hand → handle
@@ -427,7 +419,6 @@ struct SimulationCase::Impl {
   VectorXd qc0, vc0;  // the capture model's initial state
 
   // the benchmarks' right-hand sides (made on first use)
-  std::function<void(double)> no_progress;
   std::unique_ptr<sim::OpenChainRhs<double>> open_rhs, open_rhs_bare;
   std::unique_ptr<sim::ClosedChainRhs<double>> closed_rhs, closed_rhs_bare;
   sim::Controller<double> bench_controller;
@@ -692,9 +683,7 @@ SimRun SimulationCase::Impl::runCapture(const std::function<void(double)>& progr
     run.x.push_back(sim::makeState(m, qr, vr));
     if (judge) {
       Figures f = judge1.at(xc, map.object_body);
-      VectorXd qk = xc.head(cm.nq());
-      sim::normalizeQuaternions(cm, qk);
-      f.capture_distance = capture_controller->distance(qk);
+      f.capture_distance = (judge1.frame(hand_capture).r - (s.capture->handle * f.X_object).r).norm();
       run.figures.push_back(f);
     }
   }
@@ -707,8 +696,7 @@ SimRun SimulationCase::Impl::runCapture(const std::function<void(double)>& progr
   VectorXd qc = phase1.x.back().head(cm.nq()), vc = phase1.x.back().tail(cm.nv());
   sim::normalizeQuaternions(cm, qc);
   Data<double> dc(cm);
-  Judge before(cm, nullptr);
-  const Figures f_before = before.at(sim::makeState(cm, qc, vc), map.object_body);
+  const Figures f_before = judge1.at(sim::makeState(cm, qc, vc), map.object_body);
   CaptureRecord rec;
   rec.t = tc;
   rec.distance = capture_controller->distance(qc);
@@ -723,8 +711,8 @@ SimRun SimulationCase::Impl::runCapture(const std::function<void(double)>& progr
   Data<double> dr(m);
   forwardKinematics(m, dr, qr, vr);
   rec.twist_mismatch = (sys->objectTwist(dr, 0).data - Vo_free.data).lpNorm<Eigen::Infinity>();
-  Judge after(m, &*sys);
-  const Figures f_after = after.at(sim::makeState(m, qr, vr));
+  Judge judge2(m, &*sys);
+  const Figures f_after = judge2.at(sim::makeState(m, qr, vr));
   rec.energy_lost = f_before.kinetic - f_after.kinetic;
   const Vector6<double> dh = f_after.momentum - f_before.momentum;
   rec.momentum_jump = std::max(dh.head<3>().norm() / std::max(f_before.angular_parts, 1e-300),
@@ -741,7 +729,6 @@ SimRun SimulationCase::Impl::runCapture(const std::function<void(double)>& progr
   rhs2.setSampled(opt.controller_period > 0);
   SimRun phase2;
   runPhase(phase2, rhs2, sim::makeState(m, qr, vr), tc, rest, opt, nullptr, true);
-  Judge judge2(m, &*sys);
   for (size_t k = 0; k < phase2.t.size(); ++k) {
     run.t.push_back(phase2.t[k]);
     run.x.push_back(phase2.x[k]);
