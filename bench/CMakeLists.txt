@@ -27,7 +27,7 @@ set(UNIDYN_BENCH_COMPILE_OPTIONS "${UNIDYN_BENCH_COMPILE_OPTIONS}" PARENT_SCOPE)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _unidyn_bt)
 string(JOIN " " _unidyn_bench_flags ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_unidyn_bt}} ${UNIDYN_BENCH_COMPILE_OPTIONS})
 
-set(_unidyn_bench_sources suite.cpp models.cpp closed_chain.cpp alloc_counter.cpp)
+set(_unidyn_bench_sources suite.cpp models.cpp closed_chain.cpp alloc_counter.cpp pinocchio_urdf_client.cpp)
 add_library(unidyn_bench_suite STATIC ${_unidyn_bench_sources})
 target_include_directories(unidyn_bench_suite PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(unidyn_bench_suite PUBLIC unidyn::unidyn benchmark::benchmark
@@ -55,6 +55,25 @@ if(UNIDYN_PINOCCHIO_FOUND)
   endif()
 else()
   target_sources(unidyn_bench_suite PRIVATE no_pinocchio.cpp)
+endif()
+
+# Pinocchio loaded by its own URDF parser, as its users load it: a program of its own (pinocchio_urdf.cpp), which
+# the suite runs (pinocchio_urdf_client.cpp). It links the compiled parser and so the wheel's urdfdom, which must
+# not share a process with unidyn::urdf's (Debian's). Same flags as the suite; the Model comes from the wheel's
+# 16-byte-aligned library, so Eigen is held to that alignment here (PINOCCHIO.md in the project's notes: otherwise
+# ~Model frees with the wrong alignment).
+if(UNIDYN_PINOCCHIO_FOUND AND TARGET pinocchio::pinocchio_parsers AND NOT UNIDYN_SANITIZE)
+  add_executable(unidyn_bench_pinocchio_urdf pinocchio_urdf.cpp)
+  target_link_libraries(unidyn_bench_pinocchio_urdf PRIVATE pinocchio::pinocchio_parsers benchmark::benchmark
+                                                            nlohmann_json::nlohmann_json)
+  target_compile_options(unidyn_bench_pinocchio_urdf PRIVATE ${UNIDYN_BENCH_COMPILE_OPTIONS} -Wall -Wextra -Wpedantic
+                                                             $<$<BOOL:${UNIDYN_WERROR}>:-Werror>)
+  target_compile_definitions(unidyn_bench_pinocchio_urdf PRIVATE EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1
+                                                                 UNIDYN_BENCH_FLAGS="${_unidyn_bench_flags}")
+  target_compile_definitions(unidyn_bench_suite PRIVATE
+    UNIDYN_BENCH_PINOCCHIO_URDF="$<TARGET_FILE:unidyn_bench_pinocchio_urdf>"
+    UNIDYN_BENCH_PINOCCHIO_LIBRARY_PATH="${UNIDYN_PINOCCHIO_ROOT}/lib:${UNIDYN_PINOCCHIO_ROOT}/lib64")
+  add_dependencies(unidyn_bench_suite unidyn_bench_pinocchio_urdf)
 endif()
 
 add_executable(unidyn_benchmarks main.cpp)

@@ -1,5 +1,7 @@
-// `unidyn_benchmarks`: the model set (Panda fixed; space robots with 1, 2, 4, 8 arms, Baxter and Talos
-// free-floating), ABA, RNEA and CRBA of unidyn and Pinocchio side by side, then a table of medians and ratios.
+// `unidyn_benchmarks`: the model set (standardModels: Panda, UR5, Kinova fixed; space robots with 1, 2, 4, 8
+// arms, Baxter, Talos reduced and full free-floating), ABA, RNEA and CRBA of unidyn and of Pinocchio twice: on the
+// identical model side by side (the mirror), and loaded by its own URDF parser in a second process
+// (addPinocchioUrdf); then a table of medians and ratios.
 // `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M three ways, forward dynamics
 // three ways, the generalized Jacobians) on the space robots with 1 to 8 arms.
 // `unidyn_benchmarks --closed`: the closed-chain set (suite.hpp: closedChainForwardDynamics, H alone and the open
@@ -52,10 +54,12 @@ int main(int argc, char** argv) {
   benchmark::ConsoleReporter console;
   Collector collector(&console);
   benchmark::RunSpecifiedBenchmarks(&collector);
-  const std::vector<Row> rows = collector.rows(models);
+  std::vector<Row> rows = collector.rows(models);
+  if (!schur)
+    for (const std::string& note : addPinocchioUrdf(rows, models, options)) std::cerr << "unidyn_benchmarks: " << note << "\n";
 
   std::cout << "\n" << formatTable(rows);
-  std::cout << "flags: " << buildFlags() << "\n";
+  std::cout << "flags: " << buildFlags() << "; CPU: " << cpuName() << "\n";
   std::cout << "Pinocchio: " << (pinocchioAvailable() ? pinocchioVersion() : std::string("not built in")) << "\n";
   // linear scaling: ABA's ns per DoF over the space robots
   double lo = INFINITY, hi = 0, sum = 0;

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
+#include <unistd.h>
 
 #include "suite.hpp"
 #include "unidyn/io/urdf.hpp"
+#include "unidyn/io/urdf_writer.hpp"
 #include "unidyn/models/space_robot.hpp"
 
 namespace unidyn::bench {
@@ -23,7 +26,13 @@ constexpr KnownRobot kKnownRobots[] = {
     {"baxter", "baxter_description/urdf/baxter.urdf"},
     {"talos", "talos_data/robots/talos_reduced.urdf"},
     {"ur5", "ur_description/urdf/ur5_robot.urdf"},
+    {"kinova", "kinova_description/robots/kinova.urdf"},  // 6 DoF, three of them continuous joints
+    {"talos_full", "talos_data/robots/talos_full_v2.urdf"},
 };
+
+// gravity on for every benchmark model, as Pinocchio's URDF parser gives it (world z up): the space robots too, so
+// that both libraries compute the same thing (neither's cost depends on it)
+const Vector3<double> kGravity(0.0, 0.0, -9.81);
 
 bool fileExists(const std::string& path) { return std::ifstream(path).good(); }
 
@@ -58,6 +67,7 @@ BenchModel loadBenchModel(const std::string& what, BaseMode base) {
     models::SpaceRobotOptions o;
     o.arms = arms;
     o.base = base;
+    o.gravity = kGravity;
     bm.name = models::spaceRobotName(arms);
     bm.source = "built-in";
     bm.model = std::make_shared<const Model<double>>(models::spaceRobot<double>(o));
@@ -79,13 +89,47 @@ BenchModel loadBenchModel(const std::string& what, BaseMode base) {
   if (path == what && !fileExists(path))
     throw std::runtime_error("'" + what +
                              "' is neither a file nor a known model (space_robot_1arm … space_robot_8arms, space1 … "
-                             "space8, panda, baxter, talos, ur5)");
+                             "space8, panda, baxter, talos, talos_full, ur5, kinova)");
   urdf::LoadOptions options;
   options.base = base;
+  options.gravity = kGravity;
   options.warning = [](const std::string&) {};  // mimic joints etc.: `unidyn info` reports them
   bm.source = path;
   bm.model = std::make_shared<const Model<double>>(urdf::loadModel(path, options));
   return bm;
+}
+
+namespace {
+// the built-in models written out for Pinocchio's parser, removed when the program ends
+struct TemporaryFiles {
+  std::vector<std::string> paths;
+  ~TemporaryFiles() {
+    for (const std::string& p : paths) std::remove(p.c_str());
+  }
+};
+TemporaryFiles& temporaryFiles() {
+  static TemporaryFiles files;
+  return files;
+}
+}  // namespace
+
+std::pair<std::string, std::string> urdfForPinocchio(const BenchModel& bm) {
+  std::string base;
+  if (bm.base == BaseMode::Fixed) base = "fixed";
+  else if (bm.base == BaseMode::FreeFloating) base = "free-floating";
+  else
+    throw std::runtime_error(bm.name + ": base mode " + toString(bm.base) +
+                             " has no counterpart in Pinocchio's URDF parser (fixed or a free-flyer root)");
+  if (bm.source != "built-in") return {bm.source, base};
+  std::string path = "/tmp/unidyn-bench-" + bm.name + "-XXXXXX.urdf";
+  const int fd = ::mkstemps(path.data(), 5);
+  if (fd < 0) throw std::runtime_error(bm.name + ": cannot create a temporary URDF file in /tmp");
+  ::close(fd);
+  temporaryFiles().paths.push_back(path);
+  std::ofstream out(path);
+  out << urdf::toUrdf(*bm.model, bm.name);
+  if (!out.flush()) throw std::runtime_error(bm.name + ": cannot write " + path);
+  return {path, base};
 }
 
 std::vector<BenchModel> standardModels(std::vector<std::string>* missing) {
@@ -99,9 +143,12 @@ std::vector<BenchModel> standardModels(std::vector<std::string>* missing) {
     }
   };
   add("panda", BaseMode::Fixed);
+  add("ur5", BaseMode::Fixed);
+  add("kinova", BaseMode::Fixed);
   for (int m : {1, 2, 4, 8}) add(models::spaceRobotName(m), BaseMode::FreeFloating);
   add("baxter", BaseMode::FreeFloating);
   add("talos", BaseMode::FreeFloating);
+  add("talos_full", BaseMode::FreeFloating);
   return out;
 }
 

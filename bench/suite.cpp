@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <fstream>
+#include <thread>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -292,17 +294,24 @@ std::vector<ClosedChainRow> Collector::closedChainRows(const std::vector<BenchMo
 std::string formatTable(const std::vector<Row>& rows) {
   std::ostringstream os;
   char line[256];
-  std::snprintf(line, sizeof line, "%-20s %4s %-14s %11s %8s %13s %7s %7s %10s\n", "model", "nv", "algo", "unidyn ns",
-                "ns/DoF", "Pinocchio ns", "ratio", "allocs", "Data B");
+  int w = 4;
+  for (const Row& r : rows) w = std::max(w, static_cast<int>(r.algorithm.size()));
+  // "Pin. URDF": Pinocchio loaded by its own URDF parser (another process); "Pin. mirror": built from unidyn's
+  // model in this process, side by side
+  std::snprintf(line, sizeof line, "%-20s %4s %-*s %9s %7s %10s %6s %11s %6s %6s %9s\n", "model", "nv", w, "algo",
+                "unidyn ns", "ns/DoF", "Pin. URDF", "ratio", "Pin. mirror", "ratio", "allocs", "Data B");
   os << line;
   for (const Row& r : rows) {
-    char pin[32] = "-", ratio[16] = "-", allocs[16] = "n/a";
+    char pin[32] = "-", ratio[16] = "-", pin_urdf[32] = "-", urdf_ratio[16] = "-", allocs[16] = "n/a";
     if (r.pinocchio_ns > 0) std::snprintf(pin, sizeof pin, "%.0f", r.pinocchio_ns);
     if (r.ratio() > 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.ratio());
+    if (r.pinocchio_urdf_ns > 0) std::snprintf(pin_urdf, sizeof pin_urdf, "%.0f", r.pinocchio_urdf_ns);
+    if (r.urdfRatio() > 0) std::snprintf(urdf_ratio, sizeof urdf_ratio, "%.2f", r.urdfRatio());
     if (r.unidyn_allocs >= 0) std::snprintf(allocs, sizeof allocs, "%.0f", r.unidyn_allocs);
-    std::snprintf(line, sizeof line, "%-20s %4ld %-14s %11.0f %8.1f %13s %7s %7s %10zu\n", r.model.c_str(),
-                  static_cast<long>(r.nv), r.algorithm.c_str(), r.unidyn_ns,
-                  r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)), pin, ratio, allocs, r.data_bytes);
+    std::snprintf(line, sizeof line, "%-20s %4ld %-*s %9.0f %7.1f %10s %6s %11s %6s %6s %9zu\n", r.model.c_str(),
+                  static_cast<long>(r.nv), w, r.algorithm.c_str(), r.unidyn_ns,
+                  r.unidyn_ns / static_cast<double>(std::max<Index>(r.nv, 1)), pin_urdf, urdf_ratio, pin, ratio,
+                  allocs, r.data_bytes);
     os << line;
   }
   return os.str();
@@ -313,6 +322,7 @@ std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
   j["flags"] = flags;
   j["pinocchio"] = pinocchioAvailable() ? nlohmann::json(pinocchioVersion()) : nlohmann::json(nullptr);
   j["time"] = "median CPU time per call, ns";
+  j["cpu"] = cpuName();
   nlohmann::json list = nlohmann::json::array();
   auto num = [](double x) { return x < 0 ? nlohmann::json(nullptr) : nlohmann::json(x); };
   for (const Row& r : rows) {
@@ -327,11 +337,28 @@ std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
                     {"pinocchio_convention", r.pinocchio_variant.empty() ? nlohmann::json(nullptr)
                                                                          : nlohmann::json(r.pinocchio_variant)},
                     {"ratio", num(r.ratio())},
+                    {"pinocchio_urdf_ns", num(r.pinocchio_urdf_ns)},
+                    {"pinocchio_urdf_convention", r.pinocchio_urdf_variant.empty()
+                                                      ? nlohmann::json(nullptr)
+                                                      : nlohmann::json(r.pinocchio_urdf_variant)},
+                    {"urdf_ratio", num(r.urdfRatio())},
                     {"unidyn_allocs_per_call", num(r.unidyn_allocs)},
                     {"pinocchio_allocs_per_call", num(r.pinocchio_allocs)}});
   }
   j["results"] = list;
   return j.dump(2) + "\n";
+}
+
+std::string cpuName() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+      std::string name = line.substr(line.find(':') + 1);
+      name.erase(0, name.find_first_not_of(' '));
+      return name + " (" + std::to_string(std::thread::hardware_concurrency()) + " logical CPUs)";
+    }
+  return "unknown CPU";
 }
 
 std::string buildFlags() {

@@ -35,12 +35,13 @@ struct BenchModel {
 std::string robotsDirectory();
 
 /// `what`: a built-in name (space_robot_1arm … space_robot_8arms, or space1 … space8), a robot of
-/// example-robot-data (panda, baxter, talos: talos_reduced), or a path to a URDF file. Throws with a clear
-/// message when the robot or its directory is missing.
+/// example-robot-data (panda, ur5, kinova, baxter, talos: talos_reduced, talos_full: talos_full_v2), or a path
+/// to a URDF file. Gravity (0, 0, −9.81) in world coordinates, for every model. Throws with a clear message when
+/// the robot or its directory is missing.
 BenchModel loadBenchModel(const std::string& what, BaseMode base);
 
-/// The model set: Panda fixed, the space robots with 1, 2, 4, 8 arms free-floating, Baxter and Talos
-/// free-floating. Robots whose URDF is not found are left out and named in `missing`.
+/// The model set: Panda, UR5 and Kinova (continuous joints) fixed, the space robots with 1, 2, 4, 8 arms,
+/// Baxter, Talos reduced and Talos full free-floating. Robots whose URDF is not found are left out and named in `missing`.
 std::vector<BenchModel> standardModels(std::vector<std::string>* missing = nullptr);
 /// The Schur-complement set: the space robots with 1 to 8 arms (7 to 56 active DoFs), free-floating.
 std::vector<BenchModel> schurModels();
@@ -68,6 +69,7 @@ std::string algorithmNames();  // that list, for messages
 struct Options {
   std::vector<Algorithm> algorithms = standardAlgorithms();
   bool pinocchio = true;      // also Pinocchio, when built with it
+  bool pinocchio_urdf = true; // also Pinocchio loaded by its own URDF parser (addPinocchioUrdf), when built
   int states = 100;           // random states cycled through (uniform within limits, velocities in [−1, 1])
   double min_time = 0.0;      // seconds per repetition; 0: Google Benchmark's default (or --benchmark_min_time)
   int repetitions = 0;        // 0: Google Benchmark's default (or --benchmark_repetitions)
@@ -172,7 +174,11 @@ struct Row {
   double unidyn_ns = -1, pinocchio_ns = -1;   // medians (or means when a single repetition ran); −1 = not run
   std::string pinocchio_variant;              // which Pinocchio convention gave pinocchio_ns
   double unidyn_allocs = -1, pinocchio_allocs = -1;  // heap allocations per call
+  // Pinocchio on the robot its own URDF parser loaded (addPinocchioUrdf), the faster convention; −1 = not run
+  double pinocchio_urdf_ns = -1;
+  std::string pinocchio_urdf_variant;
   double ratio() const { return unidyn_ns > 0 && pinocchio_ns > 0 ? unidyn_ns / pinocchio_ns : -1; }
+  double urdfRatio() const { return unidyn_ns > 0 && pinocchio_urdf_ns > 0 ? unidyn_ns / pinocchio_urdf_ns : -1; }
 };
 
 /// Collects every run (forwarding to another reporter, or to none) and makes the rows.
@@ -195,9 +201,27 @@ class Collector : public benchmark::BenchmarkReporter {
   std::map<std::string, Sample> samples_;  // by benchmark name (without the aggregate suffix)
 };
 
+/// Pinocchio loaded by its own URDF parser, what a Pinocchio user times: the program unidyn_bench_pinocchio_urdf
+/// (pinocchio_urdf.cpp; a process of its own, as the wheel's urdfdom and Debian's must not meet), beside the running
+/// executable or where the build made it. Empty when this build has none.
+std::string pinocchioUrdfProgram();
+/// Runs it once on every model of `rows` (a model's URDF is the file it was loaded from; a built-in model is written
+/// out by urdf::toUrdf first, models.cpp) with the options' states, time and repetitions, checks that it loaded the
+/// same robot (nv, and tr M and |g| at the neutral configuration to 1e-9 relative: invariants of the coordinates'
+/// order, signs and halves) and fills pinocchio_urdf_ns. Returns what it could not time, and why, one line each.
+std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vector<BenchModel>& models,
+                                          const Options& options);
+/// The URDF file Pinocchio's parser is to load for `model`, and the base it is to give it ("fixed",
+/// "free-floating"); throws where it has no counterpart (another base mode). Built-in models are written to a
+/// temporary file, removed at exit.
+std::pair<std::string, std::string> urdfForPinocchio(const BenchModel& model);
+
 /// The rows as a fixed-width text table, and as a JSON document (for scripts).
 std::string formatTable(const std::vector<Row>& rows);
 std::string formatJson(const std::vector<Row>& rows, const std::string& flags);
+
+/// The CPU's model name from /proc/cpuinfo and the logical CPU count, for reports ("unknown CPU" elsewhere).
+std::string cpuName();
 
 /// The compiler flags the suite was built with ("-O3 -march=native …"), for reports.
 std::string buildFlags();

@@ -45,6 +45,13 @@ if(TARGET unidyn_bench_suite)
   target_compile_definitions(unidyn_bench_runner PRIVATE UNIDYN_VERSION="${PROJECT_VERSION}")
   set(UNIDYN_BENCH_RUNNER_DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/unidyn)
   install(TARGETS unidyn_bench_runner RUNTIME DESTINATION ${UNIDYN_BENCH_RUNNER_DESTINATION} COMPONENT tool)
+  if(TARGET unidyn_bench_pinocchio_urdf)
+    # beside the runner, which looks there first (bench/pinocchio_urdf_client.cpp); it links the pin wheel's
+    # libraries, so the install keeps their absolute directory on its run path
+    set_target_properties(unidyn_bench_pinocchio_urdf PROPERTIES
+                          INSTALL_RPATH "${UNIDYN_PINOCCHIO_ROOT}/lib;${UNIDYN_PINOCCHIO_ROOT}/lib64")
+    install(TARGETS unidyn_bench_pinocchio_urdf RUNTIME DESTINATION ${UNIDYN_BENCH_RUNNER_DESTINATION} COMPONENT tool)
+  endif()
   # `unidyn bench` looks beside itself, then here (relative to its own directory, so the install is relocatable)
   file(RELATIVE_PATH _unidyn_runner_from_bin "${CMAKE_INSTALL_FULL_BINDIR}"
        "${CMAKE_INSTALL_FULL_LIBEXECDIR}/unidyn")

@@ -102,17 +102,22 @@ int runBench(const std::vector<std::string>& args) {
   std::cerr << "unidyn bench: timing " << models.size() << " model(s)...\n";
   benchmark::RunSpecifiedBenchmarks(&collector);
   benchmark::ClearRegisteredBenchmarks();
-  const std::vector<bench::Row> rows = collector.rows(models);
+  std::vector<bench::Row> rows = collector.rows(models);
   if (rows.empty()) throw std::runtime_error("no benchmark produced a result");
+  std::vector<std::string> notes;
+  if (with_pinocchio && options.pinocchio_urdf) notes = bench::addPinocchioUrdf(rows, models, options);
+  for (const std::string& note : notes) std::cerr << "unidyn bench: " << note << "\n";
 
   if (p.has("--json")) {
     std::cout << bench::formatJson(rows, bench::buildFlags());
   } else {
     std::cout << bench::formatTable(rows);
     std::cout << "times: median CPU ns per call over " << options.repetitions << " repetition(s) of at least "
-              << options.min_time << " s; flags: " << bench::buildFlags() << "\n";
+              << options.min_time << " s; flags: " << bench::buildFlags() << "; CPU: " << bench::cpuName() << "\n";
     std::cout << "Pinocchio: "
-              << (with_pinocchio ? bench::pinocchioVersion() + " (header-only, same flags)"
+              << (with_pinocchio ? bench::pinocchioVersion() + " (header-only, same flags; 'URDF': loaded by its own "
+                                                   "parser in " + bench::pinocchioUrdfProgram() + ", 'mirror': built "
+                                                   "from unidyn's model in this process)"
                                  : std::string(bench::pinocchioAvailable() ? "not timed" : "not in this build"))
               << "\n";
   }

@@ -44,6 +44,11 @@ if(TARGET unidyn::cvode)
   target_link_libraries(test_sim PRIVATE unidyn::cvode)
 endif()
 
+# ctest -j starts the longest first (COST; a fresh build has no timing history): these run 20–45 s under the
+# sanitizers
+set_tests_properties(test_kinematics test_dynamics PROPERTIES COST 40)
+set_tests_properties(test_reduced test_cooperative_inverse PROPERTIES COST 20)
+
 # the installed package, consumed by an external project
 add_subdirectory(package)
 # cross-checks against Pinocchio (skipped, visibly, when it is not found)

@@ -41,6 +41,7 @@ target_compile_definitions(test_eval PRIVATE UNIDYN_CLI="$<TARGET_FILE:unidyn_cl
                                              UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_eval unidyn_cli)
 add_test(NAME eval COMMAND test_eval)
+set_tests_properties(eval PROPERTIES COST 60)  # (COST: see sim_cli)
 
 add_executable(test_eval_scenario test_eval_scenario.cpp)
 target_link_libraries(test_eval_scenario PRIVATE unidyn::unidyn unidyn::urdf unidyn_catch_main unidyn_dev_flags
@@ -59,6 +60,9 @@ if(TARGET unidyn::cvode)
                                                   UNIDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_sim_cli unidyn_cli)
   add_test(NAME sim_cli COMMAND test_sim_cli)
+  # COST: ctest -j starts the longest tests first (a fresh build has no timing history; under the sanitizers this one
+  # runs three minutes, and last it would run alone)
+  set_tests_properties(sim_cli PROPERTIES COST 200)
   # against an independent integration: sim_vs_pinocchio.py runs `unidyn sim` on the free-floating 2-arm space
   # robot (models/space_robot_2arms.urdf, 1 s, Adams at 1e-12) and integrates Pinocchio's ABA with SciPy's
   # solve_ivp from the same state, with the Python that scripts/setup.sh gives pin and scipy (the project's venv)
@@ -129,6 +133,9 @@ if(TARGET unidyn_bench_runner)
   if(TARGET unidyn::cvode)
     target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_SIM_BENCH=1)  # `unidyn bench --sim` is built
   endif()
+  if(TARGET unidyn_bench_pinocchio_urdf)
+    target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_PINOCCHIO_URDF=1)
+  endif()
   add_test(NAME bench COMMAND test_bench)
 endif()
 
@@ -155,6 +162,10 @@ if(TARGET unidyn_bench_suite AND UNIDYN_PLOT_PYTHON)
   execute_process(COMMAND "${UNIDYN_PLOT_PYTHON}" -c "import matplotlib" RESULT_VARIABLE _unidyn_mpl
                   OUTPUT_QUIET ERROR_QUIET)
   if(_unidyn_mpl EQUAL 0)
+    add_test(NAME plot_dynamics
+             COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:unidyn_cli> -DPYTHON=${UNIDYN_PLOT_PYTHON}
+                     -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/plot-dynamics.py
+                     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_dynamics -P ${CMAKE_CURRENT_SOURCE_DIR}/plot_dynamics.cmake)
     add_test(NAME plot_schur
              COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:unidyn_cli> -DPYTHON=${UNIDYN_PLOT_PYTHON}
                      -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/plot-schur.py -DWORK=${CMAKE_CURRENT_BINARY_DIR}/plot_schur

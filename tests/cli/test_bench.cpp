@@ -45,10 +45,21 @@ TEST_CASE("unidyn bench --json: one row per model and algorithm", "[bench]") {
       CHECK(row["pinocchio_ns"].get<double>() > 0);
       CHECK(row["ratio"].get<double>() == Approx(row["unidyn_ns"].get<double>() / row["pinocchio_ns"].get<double>()));
     }
+    // Pinocchio loaded by its own URDF parser (a second process, the built-in model written out as URDF), where
+    // the build has it: it loaded the same robot (else the runner leaves the column empty and says why)
+#if defined(UNIDYN_TEST_PINOCCHIO_URDF)
+    CHECK(row["pinocchio_urdf_ns"].get<double>() > 0);
+    CHECK((row["pinocchio_urdf_convention"] == "LOCAL" || row["pinocchio_urdf_convention"] == "WORLD"));
+    CHECK(row["urdf_ratio"].get<double>() ==
+          Approx(row["unidyn_ns"].get<double>() / row["pinocchio_urdf_ns"].get<double>()));
+#else
+    CHECK(row["pinocchio_urdf_ns"].is_null());
+#endif
     // zero allocations per call, where the build counts them (not under the sanitizers)
     if (!row["unidyn_allocs_per_call"].is_null()) CHECK(row["unidyn_allocs_per_call"].get<double>() == 0.0);
     if (!row["pinocchio_allocs_per_call"].is_null()) CHECK(row["pinocchio_allocs_per_call"].get<double>() == 0.0);
   }
+  CHECK(j["cpu"].get<std::string>() != "");
 }
 
 TEST_CASE("unidyn bench --schur --json: the Schur-complement set", "[bench]") {

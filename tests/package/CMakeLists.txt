@@ -47,6 +47,8 @@ add_test(NAME package_version_reject COMMAND ${CMAKE_COMMAND} -DSTEP=reject ${_u
 set_tests_properties(package_install PROPERTIES FIXTURES_SETUP unidyn_package LABELS package TIMEOUT 300)
 set_tests_properties(package_consumer package_version_reject PROPERTIES FIXTURES_REQUIRED unidyn_package
                                                                         LABELS package TIMEOUT 900)
+# started early under ctest -j (about a minute: it configures and builds a project)
+set_tests_properties(package_consumer PROPERTIES COST 70)
 
 # The consumer needs both components; without their dependencies it is skipped, visibly.
 if(NOT TARGET unidyn_urdf OR NOT TARGET unidyn_cvode)

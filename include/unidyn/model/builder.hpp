@@ -203,7 +203,9 @@ class ModelBuilder {
       if (j.nv < 0) fail(what + ": a general joint's free-mode matrix must be 6 × d with d ≤ 6");
       checkFinite(j.Phi.leftCols(j.nv), what + ": free-mode matrix");
       if (j.nv > 0) {
-        Eigen::JacobiSVD<Matrix6X<S>> svd(j.Phi.leftCols(j.nv));
+        // dynamic size on purpose: JacobiSVD<MatrixX> is instantiated by build() anyway, a 6 × d one would cost every
+        // translation unit that builds a model about 7 s more to compile (and this runs once per joint)
+        Eigen::JacobiSVD<MatrixX<S>> svd(j.Phi.leftCols(j.nv));
         const auto& sv = svd.singularValues();
         if (!(sv[j.nv - 1] > S(1e-9) * sv[0]))
           fail(what + ": free-mode matrix does not have full column rank (singular values " + vec(sv) + ")");

@@ -42,7 +42,8 @@ template <typename S>
 void positiveSemiDefinite(const Matrix6<S>& K, const std::string& what) {
   finite(K, what);
   if (!(K - K.transpose()).isZero(S(1e-9) * (S(1) + K.norm()))) fail(what + " is not symmetric");
-  Eigen::SelfAdjointEigenSolver<Matrix6<S>> es(K);
+  // dynamic size on purpose: the 6 × 6 solver is another ~3 s of compile time wherever a model is built
+  Eigen::SelfAdjointEigenSolver<MatrixX<S>> es(K);
   if (es.eigenvalues().minCoeff() < -S(1e-9) * (S(1) + K.norm())) fail(what + " is not positive semi-definite");
 }
 

@@ -1,0 +1,148 @@
+// The suite's side of Pinocchio loaded by its own URDF parser: finds and runs unidyn_bench_pinocchio_urdf
+// (pinocchio_urdf.cpp), checks that it loaded the robot unidyn times, and puts its medians in the rows.
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <stdexcept>
+
+#include "suite.hpp"
+#include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/rnea.hpp"
+#include "unidyn/model/configuration.hpp"
+
+namespace unidyn::bench {
+
+namespace {
+
+constexpr char kProgram[] = "unidyn_bench_pinocchio_urdf";
+
+std::string shellQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// The child's stdout; throws with its exit status when it failed without a reply.
+std::string run(const std::string& command) {
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) throw std::runtime_error(std::string("cannot start ") + kProgram);
+  std::string out;
+  std::array<char, 4096> buffer;
+  size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  if (out.empty())
+    throw std::runtime_error(std::string(kProgram) + " gave no reply (exit status " + std::to_string(status) + ")");
+  return out;
+}
+
+bool nearlyEqual(double a, double b, double rel) { return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), 1e-300}); }
+
+}  // namespace
+
+std::string pinocchioUrdfProgram() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec && ::access((self.parent_path() / kProgram).c_str(), X_OK) == 0) return (self.parent_path() / kProgram).string();
+#ifdef UNIDYN_BENCH_PINOCCHIO_URDF
+  if (::access(UNIDYN_BENCH_PINOCCHIO_URDF, X_OK) == 0) return UNIDYN_BENCH_PINOCCHIO_URDF;
+#endif
+  return "";
+}
+
+std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vector<BenchModel>& models,
+                                          const Options& options) {
+  std::vector<std::string> notes;
+  const std::string program = pinocchioUrdfProgram();
+  if (program.empty()) {
+    notes.push_back(std::string("Pinocchio by its URDF parser: not in this build (") + kProgram +
+                    " is built with Pinocchio's parser, pinocchio::pinocchio_parsers)");
+    return notes;
+  }
+  bool with_aba = false, with_rnea = false, with_crba = false;
+  for (const Row& r : rows)
+    with_aba |= r.algorithm == "ABA", with_rnea |= r.algorithm == "RNEA", with_crba |= r.algorithm == "CRBA";
+  if (!(with_aba || with_rnea || with_crba)) return notes;
+  std::string command;
+#ifdef UNIDYN_BENCH_PINOCCHIO_LIBRARY_PATH
+  command += "LD_LIBRARY_PATH=" + shellQuote(UNIDYN_BENCH_PINOCCHIO_LIBRARY_PATH) + " ";
+#endif
+  command += "exec " + shellQuote(program) + " --states " + std::to_string(options.states) + " --seed " +
+             std::to_string(options.seed);
+  if (options.min_time > 0) command += " --min-time " + std::to_string(options.min_time);
+  if (options.repetitions > 0) command += " --repetitions " + std::to_string(options.repetitions);
+  std::string algorithms = std::string(with_aba ? "aba," : "") + (with_rnea ? "rnea," : "") + (with_crba ? "crba," : "");
+  algorithms.pop_back();
+  command += " --algorithms " + algorithms;
+  std::map<std::string, const BenchModel*> timed;
+  for (const BenchModel& bm : models) {
+    if (std::none_of(rows.begin(), rows.end(), [&](const Row& r) { return r.model == bm.name; })) continue;
+    try {
+      const auto [path, base] = urdfForPinocchio(bm);
+      command += " " + shellQuote(bm.name) + " " + shellQuote(path) + " " + base;
+      timed[bm.name] = &bm;
+    } catch (const std::exception& e) {
+      notes.push_back(std::string("Pinocchio by its URDF parser: ") + e.what());
+    }
+  }
+  if (timed.empty()) return notes;
+  std::cerr << "unidyn bench: timing Pinocchio loaded by its URDF parser (" << kProgram << ")...\n";
+  nlohmann::json reply;
+  try {
+    reply = nlohmann::json::parse(run(command));
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string(kProgram) + " replied with something other than JSON: " + e.what());
+  }
+  for (const nlohmann::json& m : reply.at("models")) {
+    const std::string name = m.at("name").get<std::string>();
+    const auto it = timed.find(name);
+    if (it == timed.end()) continue;
+    if (m.contains("error")) {
+      notes.push_back("Pinocchio by its URDF parser, " + name + ": " + m.at("error").get<std::string>());
+      continue;
+    }
+    // the same robot? nv, and two invariants of the coordinates' order, signs and halves at the neutral q
+    const Model<double>& model = *it->second->model;
+    Data<double> data(model);
+    const VectorX<double> q0 = neutral(model);
+    const double trace = crba(model, data, q0).trace();
+    const double gravity = nonLinearEffects(model, data, q0, VectorX<double>::Zero(model.nv())).norm();
+    std::string mismatch;
+    if (m.at("nv").get<Index>() != model.nv())
+      mismatch = "nv " + std::to_string(m.at("nv").get<Index>()) + " against unidyn's " + std::to_string(model.nv());
+    else if (!nearlyEqual(m.at("trace_M_neutral").get<double>(), trace, 1e-9))
+      mismatch = "tr M(neutral) " + std::to_string(m.at("trace_M_neutral").get<double>()) + " against unidyn's " +
+                 std::to_string(trace);
+    else if (!nearlyEqual(m.at("gravity_norm_neutral").get<double>(), gravity, 1e-9))
+      mismatch = "|g(neutral)| " + std::to_string(m.at("gravity_norm_neutral").get<double>()) + " against unidyn's " +
+                 std::to_string(gravity);
+    if (!mismatch.empty()) {
+      notes.push_back("Pinocchio by its URDF parser, " + name + ": not the robot unidyn loaded (" + mismatch +
+                      "): not compared");
+      continue;
+    }
+    const nlohmann::json& ns = m.at("ns");
+    for (Row& r : rows) {
+      if (r.model != name) continue;
+      for (const char* variant : {"LOCAL", "WORLD", ""}) {
+        const std::string key = r.algorithm + (*variant ? std::string("/") + variant : std::string());
+        if (!ns.contains(key)) continue;
+        const double t = ns.at(key).get<double>();
+        if (r.pinocchio_urdf_ns < 0 || t < r.pinocchio_urdf_ns) r.pinocchio_urdf_ns = t, r.pinocchio_urdf_variant = variant;
+      }
+    }
+  }
+  return notes;
+}
+
+}  // namespace unidyn::bench
