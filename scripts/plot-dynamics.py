@@ -9,15 +9,15 @@ Needs matplotlib (scripts/setup.sh installs it into the project's venv: .venv/bi
 (Pinocchio loaded by its own URDF parser; pinocchio_ns, the mirror, where that is missing). One panel per
 algorithm: ns per DoF against nv, a point per model, unidyn filled, Pinocchio open.
 """
-import json
 import sys
+
+import bench_json  # beside this script
 
 ALGORITHMS = ["ABA", "RNEA", "CRBA"]
 
 
 def fail(message):
-    print(f"plot-dynamics.py: error: {message}", file=sys.stderr)
-    sys.exit(1)
+    bench_json.fail("plot-dynamics.py", message)
 
 
 def main(argv):
@@ -25,14 +25,7 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     source, target = argv[1], argv[2]
-    try:
-        with open(source) as f:
-            doc = json.load(f)
-    except (OSError, ValueError) as e:
-        fail(f"{source}: {e}")
-    rows = doc.get("results") if isinstance(doc, dict) else None
-    if not isinstance(rows, list):
-        fail(f"{source}: no 'results' list (is it the output of `unidyn bench --json`?)")
+    doc, rows = bench_json.read_results("plot-dynamics.py", source)
 
     points = {}  # algorithm -> list of (nv, model, unidyn ns/DoF, pinocchio ns/DoF or None, which)
     for k, row in enumerate(rows):

@@ -7,8 +7,9 @@
 Needs matplotlib (scripts/setup.sh installs it into the project's venv: .venv/bin/python). Reads the JSON that
 `unidyn bench --json` prints: rows of model, algorithm, active_dofs, unidyn_ns and pinocchio_ns (medians, ns).
 """
-import json
 import sys
+
+import bench_json  # beside this script
 
 # (algorithm, library, legend, style): unidyn's lines solid, Pinocchio's dashed
 LINES = [
@@ -27,8 +28,7 @@ LINES = [
 
 
 def fail(message):
-    print(f"plot-schur.py: error: {message}", file=sys.stderr)
-    sys.exit(1)
+    bench_json.fail("plot-schur.py", message)
 
 
 def main(argv):
@@ -36,14 +36,7 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     source, target = argv[1], argv[2]
-    try:
-        with open(source) as f:
-            doc = json.load(f)
-    except (OSError, ValueError) as e:
-        fail(f"{source}: {e}")
-    rows = doc.get("results") if isinstance(doc, dict) else None
-    if not isinstance(rows, list):
-        fail(f"{source}: no 'results' list (is it the output of `unidyn bench --json`?)")
+    doc, rows = bench_json.read_results("plot-schur.py", source)
 
     series = {}
     for k, row in enumerate(rows):
