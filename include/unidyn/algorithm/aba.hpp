@@ -59,9 +59,13 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
                       const Eigen::MatrixBase<T>& tau, const std::vector<Force<S>>* fext = nullptr) {
   // base to tip: placements, twists, velocity-product accelerations, rigid-body inertias and bias forces
   detail::linkTransforms(model, data, q);
+  // a root without DoFs (a fixed base) never moves under its children's forces: what they would pass on to it, Iᵃ
+  // and pᵃ, is never read, so their step ends at their own U, D and u (a sixth of a 6-DoF arm's backward pass)
+  const bool fixed_root = model.bodies() > 0 && model.joint(0).nv == 0;
   for (Index i = 0; i < model.bodies(); ++i) {
     const Motion<S> vJ = detail::velocityStep(model, data, i, v);
     data.c[i] = model.parent(i) < 0 ? Motion<S>::Zero() : data.V[i].cross(vJ);
+    if (i == 0 && fixed_root) continue;
     const RigidInertia<S>& I = model.inertia(i);
     I.toMatrixInto(data.IA[i]);
     data.pA[i] = biasForce(I, data.V[i]);
@@ -72,6 +76,8 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     const Joint<S>& j = model.joint(i);
     const int d = j.nv;
     const Index p = model.parent(i);
+    const bool passes_on = p > 0 || (p == 0 && !fixed_root);  // does the parent read this body's Iᵃ and pᵃ?
+    if (d == 0 && !passes_on) continue;  // a fixed root (its Iᴬ and pᴬ were not even formed), or a body welded to it
     const Matrix6<S>& IA = data.IA[i];
     Matrix6<S> Ia = IA;  // RBDA's Iᵃ: IA less what the joint's free modes take, carried to the parent
     Force<S> pa = data.pA[i];
@@ -94,7 +100,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       data.U[i].col(0) = U;
       data.Dinv[i](0, 0) = Dinv;
       data.u[i][0] = u;
-      if (p < 0) continue;
+      if (!passes_on) continue;
       Ia -= (Dinv * U) * U.transpose();
       detail::addArticulatedBias(Ia, data.c[i], Vector6<S>(U * (Dinv * u)), pa);
     } else if (d == 6) {
@@ -104,7 +110,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       data.U[i] = IA;
       detail::spdInverse6(IA, data.Dinv[i]);
       data.u[i] = tau.template segment<6>(iv) - data.pA[i].data;
-      if (p < 0) continue;
+      if (!passes_on) continue;
       data.pA[p] += data.X_up[i].applyTranspose(Force<S>(Vector6<S>(tau.template segment<6>(iv))));
       continue;
     } else if (d > 0) {
@@ -114,13 +120,13 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       data.Dinv[i].topLeftCorner(d, d) = D.llt().solve(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Identity(d, d));
       jointProject(j, data.pA[i].data, data.u[i].head(d));
       data.u[i].head(d) = tau.segment(model.vIndex(i), d) - data.u[i].head(d);
-      if (p < 0) continue;
+      if (!passes_on) continue;
       const auto U = data.U[i].leftCols(d);
       const auto Dinv = data.Dinv[i].topLeftCorner(d, d);
       Ia.noalias() -= U * (Dinv * U.transpose());
       pa.data += Ia * data.c[i].data + U * (Dinv * data.u[i].head(d));
     } else {
-      if (p < 0) continue;
+      if (!passes_on) continue;
       pa.data += Ia * data.c[i].data;
     }
     addTransformedInertiaBack(data.X_up[i], Ia, data.IA[p]);
