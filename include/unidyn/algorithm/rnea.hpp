@@ -33,11 +33,21 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   // base to tip: placements, then twists, accelerations, body forces fᵢ = Mᵢ V̇ᵢ + Vᵢ ×* Mᵢ Vᵢ − fext,ᵢ (Eq. 16)
   detail::linkTransforms(model, data, q);
   for (Index i = 0; i < model.bodies(); ++i) {
-    const Motion<S> vJ = detail::velocityStep(model, data, i, v);
     const Joint<S>& j = model.joint(i);
     const Transform<S>& X = data.X_up[i];
     const Index p = model.parent(i);
-    const Motion<S> aJ = jointMotion(j, qdd.segment(model.vIndex(i), j.nv));
+    const Index iv = model.vIndex(i);
+    // detail::velocityStep and jointMotion written out for the one-DoF joints: GCC keeps those helpers out of line
+    // here, a call per body that costs a 6-DoF arm a tenth of its RNEA (forcing them inline everywhere slows ABA)
+    Motion<S> vJ, aJ;
+    if (j.nv == 1) {
+      vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));
+      aJ = Motion<S>(Vector6<S>(j.Phi.col(0) * qdd[iv]));
+    } else {
+      vJ = jointMotion(j, v.segment(iv, j.nv));
+      aJ = jointMotion(j, qdd.segment(iv, j.nv));
+    }
+    data.V[i] = p < 0 ? vJ : X.apply(data.V[p]) + vJ;
     if (p < 0)
       data.A_g[i] = X.apply(a_world) + aJ;
     else
@@ -49,7 +59,10 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   // tip to base: project onto the joints, carry the rest to the parent (fλ += X^T fᵢ, Eq. 17)
   for (Index i = model.bodies(); i-- > 0;) {
     const Joint<S>& j = model.joint(i);
-    jointProject(j, data.f[i].data, data.tau.segment(model.vIndex(i), j.nv));
+    if (j.nv == 1)  // jointProject's one-DoF case, in line (as above)
+      data.tau[model.vIndex(i)] = j.Phi.col(0).dot(data.f[i].data);
+    else
+      jointProject(j, data.f[i].data, data.tau.segment(model.vIndex(i), j.nv));
     const Index p = model.parent(i);
     if (p >= 0) data.f[p] += data.X_up[i].applyTranspose(data.f[i]);
   }
