@@ -2,8 +2,9 @@
 // arms, Baxter, Talos reduced and full free-floating), ABA, RNEA and CRBA of unidyn and of Pinocchio twice: on the
 // identical model side by side (the mirror), and loaded by its own URDF parser in a second process
 // (addPinocchioUrdf); then a table of medians and ratios.
-// `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M three ways, forward dynamics
-// three ways, the generalized Jacobians) on the space robots with 1 to 8 arms.
+// `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M two ways, forward dynamics
+// three ways, the generalized Jacobians) on the space robots with 1 to 8 arms, Baxter and the Taloses; Pinocchio's
+// side forms M as its user writes it (pinocchio_schur.hpp), on the mirror and loaded by its URDF parser.
 // `unidyn_benchmarks --closed`: the closed-chain set (suite.hpp: closedChainForwardDynamics, H alone and the open
 // chain's ABA; Pinocchio's constraintDynamics and lcaba) on the space robots with 2, 4 and 8 arms, every arm
 // grasping one object.
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::vector<std::string> missing;
-  const std::vector<BenchModel> models = schur ? schurModels() : standardModels(&missing);
+  const std::vector<BenchModel> models = schur ? schurModels(&missing) : standardModels(&missing);
   for (const std::string& m : missing) std::cerr << "unidyn_benchmarks: left out: " << m << "\n";
   Options options;
   if (schur) options.algorithms = schurAlgorithms();
@@ -55,8 +56,7 @@ int main(int argc, char** argv) {
   Collector collector(&console);
   benchmark::RunSpecifiedBenchmarks(&collector);
   std::vector<Row> rows = collector.rows(models);
-  if (!schur)
-    for (const std::string& note : addPinocchioUrdf(rows, models, options)) std::cerr << "unidyn_benchmarks: " << note << "\n";
+  for (const std::string& note : addPinocchioUrdf(rows, models, options)) std::cerr << "unidyn_benchmarks: " << note << "\n";
 
   std::cout << "\n" << formatTable(rows);
   std::cout << "flags: " << buildFlags() << "; CPU: " << cpuName() << "\n";

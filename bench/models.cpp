@@ -114,12 +114,10 @@ TemporaryFiles& temporaryFiles() {
 }  // namespace
 
 std::pair<std::string, std::string> urdfForPinocchio(const BenchModel& bm) {
-  std::string base;
-  if (bm.base == BaseMode::Fixed) base = "fixed";
-  else if (bm.base == BaseMode::FreeFloating) base = "free-floating";
-  else
+  if (bm.base != BaseMode::Fixed && bm.base != BaseMode::FreeFloating)
     throw std::runtime_error(bm.name + ": base mode " + toString(bm.base) +
                              " has no counterpart in Pinocchio's URDF parser (fixed or a free-flyer root)");
+  const std::string base = toString(bm.base);  // "fixed" or "free-floating", as the program takes them
   if (bm.source != "built-in") return {bm.source, base};
   std::string path = "/tmp/unidyn-bench-" + bm.name + "-XXXXXX.urdf";
   const int fd = ::mkstemps(path.data(), 5);
@@ -152,9 +150,17 @@ std::vector<BenchModel> standardModels(std::vector<std::string>* missing) {
   return out;
 }
 
-std::vector<BenchModel> schurModels() {
+std::vector<BenchModel> schurModels(std::vector<std::string>* missing) {
   std::vector<BenchModel> out;
   for (int m = 1; m <= 8; ++m) out.push_back(loadBenchModel(models::spaceRobotName(m), BaseMode::FreeFloating));
+  for (const char* robot : {"baxter", "talos", "talos_full"}) {
+    try {
+      out.push_back(loadBenchModel(robot, BaseMode::FreeFloating));
+    } catch (const std::exception& e) {
+      if (!missing) throw;
+      missing->push_back(e.what());
+    }
+  }
   return out;
 }
 

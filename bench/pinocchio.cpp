@@ -1,6 +1,6 @@
-// Pinocchio's side of the suite: ABA, RNEA, CRBA and the Schur-complement counterparts (suite.hpp) on the
-// identical model, built by the mirror (support/pinocchio/mirror.hpp), header-only so they compile with the same
-// flags as ours; and the closed chains: constraintDynamics and lcaba with the held object as a second free-flyer.
+// Pinocchio's side of the suite: ABA, RNEA, CRBA and the Schur complement as a Pinocchio user writes it
+// (pinocchio_schur.hpp) on the identical model, built by the mirror (support/pinocchio/mirror.hpp), header-only so
+// they compile with the same flags as ours; and the closed chains: constraintDynamics and lcaba with the held object as a second free-flyer.
 
 #include <Eigen/Cholesky>
 
@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "pinocchio_schur.hpp"
 #include "suite.hpp"
 #include "support/pinocchio/mirror.hpp"
 #include "unidyn/algorithm/cooperative.hpp"
@@ -31,59 +32,6 @@ namespace {
 struct PinocchioCase {
   pin::Mirror mirror;
   std::vector<Eigen::VectorXd> q, v, qdd, tau;
-};
-
-// The Schur complement onto the joints from Pinocchio's CRBA (upper triangle of data.M, base block first), by the
-// same kernel as unidyn's schurComplement for a free base (freeBaseFactor, FreeBaseFactor::apply,
-// schurUpdate), so that the comparison is of the inertia passes. Pinocchio's base block is linear first: the kernel
-// reads it with the halves swapped (angular first), which leaves the complement as it is; Yt, JDt and vdot_p are in
-// that swapped order.
-struct PinocchioSchur {
-  Eigen::MatrixXd Mp, Ma, Yt, JDt, M;
-  unidyn::FreeBaseFactor<double> factor;
-  Eigen::LLT<Eigen::MatrixXd> M_llt;
-  Eigen::VectorXd tp, ta, qdd_a, vdot_p;
-  explicit PinocchioSchur(Index na)
-      : Mp(6, 6), Ma(na, na), Yt(na, 6), JDt(na, 6), M(na, na), M_llt(na), tp(6), ta(na), qdd_a(na), vdot_p(6) {}
-
-  // false if Mp is not positive definite (nothing formed)
-  bool form(const pinocchio::Data& data) {
-    const Index na = M.rows();
-    const Eigen::Matrix<double, 6, 6> Mb = data.M.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>();
-    Mp.topLeftCorner<3, 3>() = Mb.bottomRightCorner<3, 3>();  // angular first
-    Mp.topRightCorner<3, 3>() = Mb.bottomLeftCorner<3, 3>();
-    Mp.bottomLeftCorner<3, 3>() = Mb.topRightCorner<3, 3>();
-    Mp.bottomRightCorner<3, 3>() = Mb.topLeftCorner<3, 3>();
-    if (unidyn::freeBaseFactor(Mp, factor) >= 0) return false;
-    Eigen::Vector3d y1, y2, x1, x2;
-    for (Index c = 0; c < na; ++c) {
-      const auto col = data.M.col(6 + c);  // Map's column: rows 0–2 force, 3–5 moment
-      factor.apply(col.segment<3>(3), col.head<3>(), y1, y2, x1, x2);
-      Yt.row(c).head<3>() = y1.transpose();
-      Yt.row(c).tail<3>() = y2.transpose();
-      JDt.row(c).head<3>() = x1.transpose();
-      JDt.row(c).tail<3>() = x2.transpose();
-    }
-    Ma = data.M.bottomRightCorner(na, na).selfadjointView<Eigen::Upper>();
-    unidyn::schurUpdate(Yt, Ma, M);
-    return true;
-  }
-  // q̈ = M^{-1}(T − C − JD^T (fb − Cp)), V̇b = Mp^{-1}(fb − Cp) − JD q̈, from τ and the nonlinear effects
-  void forward(const Eigen::VectorXd& tau, const Eigen::VectorXd& nle) {
-    const Index na = M.rows();
-    tp.head<3>() = tau.segment<3>(3) - nle.segment<3>(3);  // angular first
-    tp.tail<3>() = tau.head<3>() - nle.head<3>();
-    ta = tau.tail(na) - nle.tail(na);
-    qdd_a = ta;
-    qdd_a.noalias() -= JDt * tp;
-    M_llt.compute(M);
-    M_llt.solveInPlace(qdd_a);
-    Eigen::Vector3d x1, x2;
-    factor.solve(tp.head<3>(), tp.tail<3>(), x1, x2);
-    vdot_p.head<3>() = x1;
-    vdot_p.tail<3>() = x2;
-    vdot_p.noalias() -= JDt.transpose() * qdd_a;
-  }
 };
 
 // Pinocchio's Schur complement at the first state against unidyn's, in unidyn's joint order: empty when they agree,
@@ -104,8 +52,8 @@ std::string checkSchur(const BenchModel& bm, const States& states, const Pinocch
   schurComplement(um, ud, *ws, states.q[0]);
   pinocchio::Data pd(pm);
   pinocchio::crba(pm, pd, c.q[0]);
-  PinocchioSchur ps(ws->na);
-  if (!ps.form(pd)) return "Pinocchio's Mp is not positive definite";
+  PinocchioUserSchur ps(ws->na);
+  if (!ps.form(pd.M)) return "Pinocchio's Mp is not positive definite";
   double err = 0;
   for (Index j = 0; j < ws->na; ++j)
     for (Index i = 0; i < ws->na; ++i) {
@@ -174,12 +122,12 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
             return;
           }
           pinocchio::Data data(c->mirror.model);
-          PinocchioSchur ps(nv - 6);
+          PinocchioUserSchur ps(nv - 6);
           timeLoop(st, c->q.size(), nv, [&](size_t k) {
             pinocchio::crba(c->mirror.model, data, c->q[k], conv);
-            ps.form(data);
+            ps.form(data.M);
             if (forward) {
-              ps.forward(c->tau[k], pinocchio::nonLinearEffects(c->mirror.model, data, c->q[k], c->v[k]));
+              ps.forward(data.M, c->tau[k], pinocchio::nonLinearEffects(c->mirror.model, data, c->q[k], c->v[k]));
               benchmark::DoNotOptimize(ps.qdd_a.data());
               benchmark::DoNotOptimize(ps.vdot_p.data());
             } else {

@@ -1,14 +1,18 @@
 // unidyn_bench_pinocchio_urdf: Pinocchio's ABA, RNEA and CRBA on a robot that Pinocchio's own URDF parser loaded,
-// what a Pinocchio user times, for `unidyn bench` and `unidyn_benchmarks` (suite.cpp: runPinocchioUrdf).
+// what a Pinocchio user times, for `unidyn bench` and `unidyn_benchmarks` (pinocchio_urdf_client.cpp); on a
+// free-floating robot also the reduction onto the joints as a user writes it (SCHUR, FD_REDUCED: pinocchio_schur.hpp)
+// and forward dynamics through CRBA and Pinocchio's sparse Cholesky (FD_CRBA).
 //
 //   unidyn_bench_pinocchio_urdf [--states N] [--seed S] [--min-time T] [--repetitions R] [--algorithms LIST]
 //                               NAME PATH fixed|free-floating [NAME PATH BASE ...]
+//   LIST: comma-separated, of aba, rnea, crba, schur, fd_reduced, fd_crba (default aba,rnea,crba)
 //
 // prints one JSON object on stdout:
 //   {"pinocchio": version, "flags": the compiler flags,
 //    "models": [{"name", "urdf", "base", "nq", "nv", "joints": [names, universe left out],
 //                "trace_M_neutral": tr crba(neutral), "gravity_norm_neutral": |nle(neutral, 0)|,
-//                "ns": {"ABA/LOCAL", "ABA/WORLD", "RNEA", "CRBA/LOCAL", "CRBA/WORLD": median CPU ns per call}}
+//                "ns": {"ABA/LOCAL", "ABA/WORLD", "RNEA", "CRBA/LOCAL", "CRBA/WORLD", "SCHUR/LOCAL", ...:
+//                       median CPU ns per call}}
 //                or {"name", "error": why}]}
 // The two invariants (a trace and a norm: neither depends on the order or the sign of the coordinates, nor on
 // whether linear or angular comes first) let the caller check that both libraries loaded the same robot.
@@ -24,6 +28,7 @@
 #undef PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/cholesky.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
@@ -40,9 +45,14 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "median.hpp"
+#include "pinocchio_schur.hpp"
 
 namespace {
 
@@ -57,8 +67,10 @@ struct Settings {
   unsigned seed = 20261213u;
   double min_time = 0;
   int repetitions = 0;
-  bool aba = true, rnea = true, crba = true;
+  std::set<std::string> algorithms{"aba", "rnea", "crba"};
+  bool has(const char* a) const { return algorithms.count(a) > 0; }
 };
+const std::set<std::string> kAlgorithms{"aba", "rnea", "crba", "schur", "fd_reduced", "fd_crba"};
 
 // Random states as the suite draws them: q = the neutral configuration moved by a random tangent vector (uniform in
 // [-1, 1] per DoF; within the joint limits where they are finite), v and a uniform in [-1, 1], τ = rnea(q, v, a).
@@ -91,17 +103,18 @@ class Collect : public benchmark::BenchmarkReporter {
   bool ReportContext(const Context&) override { return true; }
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.error_occurred) continue;
-      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
-      if (r.run_type == Run::RT_Aggregate && !median) continue;
-      auto& [ns, is_median] = ns_[r.run_name.function_name];
-      if (is_median && !median) continue;
-      ns = r.GetAdjustedCPUTime(), is_median = median;
+      const auto held = ns_.find(r.run_name.function_name);
+      if (!unidyn::bench::replacesHeld(r, held != ns_.end() && held->second.second)) continue;
+      ns_[r.run_name.function_name] = {r.GetAdjustedCPUTime(), unidyn::bench::isMedian(r)};
     }
   }
-  double ns(const std::string& name) const {
-    const auto it = ns_.find(name);
-    return it == ns_.end() ? -1.0 : it->second.first;
+  // every figure of case `name`, by what was timed ("ABA/LOCAL", "RNEA", ...)
+  nlohmann::json figures(const std::string& name) const {
+    nlohmann::json out = nlohmann::json::object();
+    const std::string prefix = name + "/";
+    for (const auto& [benchmark, figure] : ns_)
+      if (benchmark.rfind(prefix, 0) == 0 && figure.first > 0) out[benchmark.substr(prefix.size())] = figure.first;
+    return out;
   }
 
  private:
@@ -126,22 +139,56 @@ void registerCase(const std::shared_ptr<Case>& c, const Settings& s) {
     if (s.min_time > 0) b->MinTime(s.min_time);
     if (s.repetitions > 0) b->Repetitions(s.repetitions)->ReportAggregatesOnly(true);
   };
+  const bool free_base = c->model.njoints > 1 && c->model.joints[1].nv() == 6 && c->model.nv > 6;
   for (Convention conv : {Convention::LOCAL, Convention::WORLD}) {
     const std::string suffix = conv == Convention::LOCAL ? "/LOCAL" : "/WORLD";
-    if (s.aba)
+    if (s.has("aba"))
       add("ABA" + suffix, [c, conv](benchmark::State& st) {
         pinocchio::Data data(c->model);
         loop(st, c->q.size(), [&](size_t k) {
           benchmark::DoNotOptimize(pinocchio::aba(c->model, data, c->q[k], c->v[k], c->tau[k], conv).data());
         });
       });
-    if (s.crba)
+    if (s.has("crba"))
       add("CRBA" + suffix, [c, conv](benchmark::State& st) {
         pinocchio::Data data(c->model);
         loop(st, c->q.size(), [&](size_t k) { benchmark::DoNotOptimize(pinocchio::crba(c->model, data, c->q[k], conv).data()); });
       });
+    if (!free_base) continue;
+    for (const bool forward : {false, true})
+      if (s.has(forward ? "fd_reduced" : "schur"))
+        add((forward ? "FD_REDUCED" : "SCHUR") + suffix, [c, conv, forward](benchmark::State& st) {
+          pinocchio::Data data(c->model);
+          unidyn::bench::PinocchioUserSchur schur(c->model.nv - 6);
+          loop(st, c->q.size(), [&](size_t k) {
+            pinocchio::crba(c->model, data, c->q[k], conv);
+            if (!schur.form(data.M)) {
+              st.SkipWithError("Mp is not positive definite");
+              return;
+            }
+            if (forward) {
+              schur.forward(data.M, c->tau[k], pinocchio::nonLinearEffects(c->model, data, c->q[k], c->v[k]));
+              benchmark::DoNotOptimize(schur.qdd_a.data());
+              benchmark::DoNotOptimize(schur.vdot_p.data());
+            } else {
+              benchmark::DoNotOptimize(schur.M.data());
+            }
+          });
+        });
+    if (s.has("fd_crba"))
+      add("FD_CRBA" + suffix, [c, conv](benchmark::State& st) {
+        pinocchio::Data data(c->model);
+        Eigen::VectorXd qdd(c->model.nv);
+        loop(st, c->q.size(), [&](size_t k) {
+          pinocchio::crba(c->model, data, c->q[k], conv);
+          qdd = c->tau[k] - pinocchio::nonLinearEffects(c->model, data, c->q[k], c->v[k]);
+          pinocchio::cholesky::decompose(c->model, data);  // the tree-sparse factor of data.M
+          pinocchio::cholesky::solve(c->model, data, qdd);
+          benchmark::DoNotOptimize(qdd.data());
+        });
+      });
   }
-  if (s.rnea)
+  if (s.has("rnea"))
     add("RNEA", [c](benchmark::State& st) {
       pinocchio::Data data(c->model);
       loop(st, c->q.size(), [&](size_t k) {
@@ -153,7 +200,7 @@ void registerCase(const std::shared_ptr<Case>& c, const Settings& s) {
 int usage(const std::string& why) {
   std::cerr << "unidyn_bench_pinocchio_urdf: " << why
             << "\nusage: unidyn_bench_pinocchio_urdf [--states N] [--seed S] [--min-time T] [--repetitions R] "
-               "[--algorithms aba,rnea,crba] NAME PATH fixed|free-floating [...]\n";
+               "[--algorithms aba,rnea,crba,schur,fd_reduced,fd_crba] NAME PATH fixed|free-floating [...]\n";
   return 2;
 }
 
@@ -174,10 +221,12 @@ int main(int argc, char** argv) {
       else if (a == "--min-time") s.min_time = std::stod(value());
       else if (a == "--repetitions") s.repetitions = std::stoi(value());
       else if (a == "--algorithms") {
-        const std::string list = "," + value() + ",";
-        s.aba = list.find(",aba,") != std::string::npos;
-        s.rnea = list.find(",rnea,") != std::string::npos;
-        s.crba = list.find(",crba,") != std::string::npos;
+        s.algorithms.clear();
+        std::stringstream list(value());
+        for (std::string name; std::getline(list, name, ',');) {
+          if (!kAlgorithms.count(name)) throw std::invalid_argument("unknown algorithm '" + name + "' in --algorithms");
+          s.algorithms.insert(name);
+        }
       } else if (a.rfind("--", 0) == 0) throw std::invalid_argument("unknown option " + a);
       else positional.push_back(a);
     }
@@ -225,11 +274,7 @@ int main(int argc, char** argv) {
     const double gravity = pinocchio::nonLinearEffects(m, data, q0, Eigen::VectorXd::Zero(m.nv)).norm();
     nlohmann::json joints = nlohmann::json::array();
     for (int j = 1; j < m.njoints; ++j) joints.push_back(m.names[static_cast<size_t>(j)]);
-    nlohmann::json ns = nlohmann::json::object();
-    for (const char* what : {"ABA/LOCAL", "ABA/WORLD", "RNEA", "CRBA/LOCAL", "CRBA/WORLD"}) {
-      const double t = collect.ns(c->name + "/" + what);
-      if (t > 0) ns[what] = t;
-    }
+    const nlohmann::json ns = collect.figures(c->name);
     out["models"].push_back({{"name", c->name}, {"urdf", c->urdf}, {"base", c->base}, {"nq", m.nq}, {"nv", m.nv},
                              {"joints", joints}, {"trace_M_neutral", trace}, {"gravity_norm_neutral", gravity},
                              {"ns", ns}});

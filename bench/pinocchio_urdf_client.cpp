@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -69,10 +70,16 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
                     " is built with Pinocchio's parser, pinocchio::pinocchio_parsers)");
     return notes;
   }
-  bool with_aba = false, with_rnea = false, with_crba = false;
-  for (const Row& r : rows)
-    with_aba |= r.algorithm == "ABA", with_rnea |= r.algorithm == "RNEA", with_crba |= r.algorithm == "CRBA";
-  if (!(with_aba || with_rnea || with_crba)) return notes;
+  // what the child times, of what the rows hold (the rest, e.g. GJAC, have no URDF-loaded counterpart)
+  std::string algorithms;
+  for (Algorithm a : {Algorithm::ABA, Algorithm::RNEA, Algorithm::CRBA, Algorithm::Schur, Algorithm::FdReduced,
+                      Algorithm::FdCrba})
+    if (std::any_of(rows.begin(), rows.end(), [&](const Row& r) { return r.algorithm == toString(a); })) {
+      std::string name = toString(a);
+      std::transform(name.begin(), name.end(), name.begin(), [](unsigned char ch) { return std::tolower(ch); });
+      algorithms += (algorithms.empty() ? "" : ",") + name;
+    }
+  if (algorithms.empty()) return notes;
   std::string command;
 #ifdef UNIDYN_BENCH_PINOCCHIO_LIBRARY_PATH
   command += "LD_LIBRARY_PATH=" + shellQuote(UNIDYN_BENCH_PINOCCHIO_LIBRARY_PATH) + " ";
@@ -81,8 +88,6 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
              std::to_string(options.seed);
   if (options.min_time > 0) command += " --min-time " + std::to_string(options.min_time);
   if (options.repetitions > 0) command += " --repetitions " + std::to_string(options.repetitions);
-  std::string algorithms = std::string(with_aba ? "aba," : "") + (with_rnea ? "rnea," : "") + (with_crba ? "crba," : "");
-  algorithms.pop_back();
   command += " --algorithms " + algorithms;
   std::map<std::string, const BenchModel*> timed;
   for (const BenchModel& bm : models) {

@@ -15,6 +15,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "median.hpp"
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/crba.hpp"
 #include "unidyn/algorithm/reduced.hpp"
@@ -215,12 +216,10 @@ bool Collector::ReportContext(const Context& context) { return forward_ ? forwar
 
 void Collector::ReportRuns(const std::vector<Run>& runs) {
   for (const Run& r : runs) {
-    if (r.error_occurred) continue;
-    const bool is_median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
-    if (r.run_type == Run::RT_Aggregate && !is_median) continue;
+    const auto held = samples_.find(r.run_name.function_name);
+    if (!replacesHeld(r, held != samples_.end() && held->second.median)) continue;
     Sample& s = samples_[r.run_name.function_name];
-    if (s.median && !is_median) continue;  // a median beats single runs
-    s.median = is_median;
+    s.median = isMedian(r);
     s.ns = r.GetAdjustedCPUTime();  // ns (configure() sets the unit); CPU time: preemption by other jobs left out
     const auto it = r.counters.find("allocs");
     s.allocs = it == r.counters.end() ? -1.0 : it->second.value;

@@ -43,8 +43,9 @@ BenchModel loadBenchModel(const std::string& what, BaseMode base);
 /// The model set: Panda, UR5 and Kinova (continuous joints) fixed, the space robots with 1, 2, 4, 8 arms,
 /// Baxter, Talos reduced and Talos full free-floating. Robots whose URDF is not found are left out and named in `missing`.
 std::vector<BenchModel> standardModels(std::vector<std::string>* missing = nullptr);
-/// The Schur-complement set: the space robots with 1 to 8 arms (7 to 56 active DoFs), free-floating.
-std::vector<BenchModel> schurModels();
+/// The Schur-complement set: the space robots with 1 to 8 arms (7 to 56 active DoFs), Baxter, Talos reduced and
+/// Talos full, all free-floating. Robots whose URDF is not found are left out and named in `missing`.
+std::vector<BenchModel> schurModels(std::vector<std::string>* missing = nullptr);
 
 /// What is timed. The dynamics: ABA (forward), RNEA (inverse), CRBA (generalized inertia). The Schur-complement
 /// solve (algorithm/reduced.hpp, default partition: the base's DoFs passive):

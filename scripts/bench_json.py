@@ -20,3 +20,14 @@ def read_results(prog, source):
     if not isinstance(rows, list):
         fail(prog, f"{source}: no 'results' list (is it the output of `unidyn bench --json`?)")
     return doc, rows
+
+
+def save_figure(prog, fig, doc, target):
+    """Sign `fig` with the run's flags and CPU (from `doc`), lay it out and write it to `target`; fails naming it."""
+    fig.text(0.01, 0.005, "flags: " + (doc.get("flags") or "") + "   " + (doc.get("cpu") or ""), fontsize=6, color="0.4")
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    try:
+        fig.savefig(target)
+    except OSError as e:
+        fail(prog, f"{target}: {e}")
+    print(f"{prog}: wrote {target}")

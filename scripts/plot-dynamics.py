@@ -66,13 +66,7 @@ def main(argv):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("unidyn and Pinocchio " + str(doc.get("pinocchio") or "(not built)") + ": cost per DoF", fontsize=11)
-    fig.text(0.01, 0.005, "flags: " + (doc.get("flags") or "") + "   " + (doc.get("cpu") or ""), fontsize=6, color="0.4")
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
-    try:
-        fig.savefig(target)
-    except OSError as e:
-        fail(f"{target}: {e}")
-    print(f"plot-dynamics.py: wrote {target}")
+    bench_json.save_figure("plot-dynamics.py", fig, doc, target)
     return 0
 
 

@@ -5,7 +5,9 @@
     python3 scripts/plot-schur.py schur.json docs/schur-benchmark.png
 
 Needs matplotlib (scripts/setup.sh installs it into the project's venv: .venv/bin/python). Reads the JSON that
-`unidyn bench --json` prints: rows of model, algorithm, active_dofs, unidyn_ns and pinocchio_ns (medians, ns).
+`unidyn bench --json` prints: rows of model, algorithm, active_dofs, unidyn_ns and pinocchio_urdf_ns (Pinocchio
+loaded by its own URDF parser; pinocchio_ns, the mirror, where that is missing), medians in ns. The lines run over
+the space robots; the other models (Baxter, the Taloses) are the table's.
 """
 import sys
 
@@ -15,7 +17,7 @@ import bench_json  # beside this script
 LINES = [
     ("SCHUR", "unidyn", "form M, recursive (unidyn)", dict(color="C0", marker="o")),
     ("SCHUR_EXPLICIT", "unidyn", "form M, explicit dense products (unidyn reference)", dict(color="C7", marker="s")),
-    ("SCHUR", "pinocchio", "form M, Pinocchio CRBA + 6×6 Schur complement", dict(color="C0", marker="o", ls="--", mfc="none")),
+    ("SCHUR", "pinocchio", "form M, Pinocchio CRBA + LLT of Mp, M = Ma − YᵀY (Eigen)", dict(color="C0", marker="o", ls="--", mfc="none")),
     ("FD_REDUCED", "unidyn", "forward dynamics, reduced M + Cholesky (unidyn)", dict(color="C1", marker="^")),
     ("FD_CRBA", "unidyn", "forward dynamics, full CRBA + Cholesky (unidyn)", dict(color="C2", marker="v")),
     ("ABA", "unidyn", "forward dynamics, ABA (unidyn)", dict(color="C3", marker="D")),
@@ -42,10 +44,11 @@ def main(argv):
     for k, row in enumerate(rows):
         try:
             algo, d = row["algorithm"], row["active_dofs"]
-            values = {"unidyn": row["unidyn_ns"], "pinocchio": row["pinocchio_ns"]}
-        except (KeyError, TypeError):
+            pinocchio = row.get("pinocchio_urdf_ns")
+            values = {"unidyn": row["unidyn_ns"], "pinocchio": row["pinocchio_ns"] if pinocchio is None else pinocchio}
+        except (KeyError, TypeError, AttributeError):
             fail(f"{source}: results[{k}] lacks algorithm, active_dofs, unidyn_ns or pinocchio_ns")
-        if d is None:
+        if d is None or not str(row.get("model", "space_robot_")).startswith("space_robot_"):
             continue
         for library, ns in values.items():
             if ns is not None:
@@ -70,14 +73,7 @@ def main(argv):
     title = "Schur-complement solve: unidyn and Pinocchio " + str(doc.get("pinocchio") or "(not built)")
     ax.set_title(title, fontsize=11)
     ax.legend(fontsize=7.5, loc="upper left")
-    flags = doc.get("flags") or ""
-    fig.text(0.01, 0.005, "flags: " + flags, fontsize=6, color="0.4")
-    fig.tight_layout(rect=(0, 0.02, 1, 1))
-    try:
-        fig.savefig(target)
-    except OSError as e:
-        fail(f"{target}: {e}")
-    print(f"plot-schur.py: wrote {target}")
+    bench_json.save_figure("plot-schur.py", fig, doc, target)
     return 0
 
 

@@ -70,13 +70,9 @@ int runBench(const std::vector<std::string>& args) {
       p.value("--base") ? std::optional<BaseMode>(parseBaseMode(*p.value("--base"))) : std::nullopt;
 
   std::vector<bench::BenchModel> models;
-  if (p.positional.empty() && schur) {
-    models = bench::schurModels();
-    if (base)
-      for (bench::BenchModel& m : models) m = bench::loadBenchModel(m.name, *base);
-  } else if (p.positional.empty()) {
+  if (p.positional.empty()) {
     std::vector<std::string> missing;
-    models = bench::standardModels(&missing);
+    models = schur ? bench::schurModels(&missing) : bench::standardModels(&missing);
     for (const std::string& m : missing) std::cerr << "unidyn bench: left out: " << m << "\n";
     if (base)
       for (bench::BenchModel& m : models) m = bench::loadBenchModel(m.source == "built-in" ? m.name : m.source, *base);

@@ -14,7 +14,8 @@
 ///   v̇p = Mp^{-1}(τp − Jp^T fe − Cp) − JD q̈                              (Eq. 26; Eq. 37's printed sign is wrong)
 ///
 /// The floor, in stage order (each header includes the ones before it):
-///   reduced/factor.hpp             FreeBaseFactor, freeBaseFactor, choleskyWithInverse, schurFactors, schurUpdate
+///   reduced/factor.hpp             FreeBaseFactor, freeBaseFactor, choleskyWithInverse, schurFactors,
+///                                  negativeGramLower
 ///   reduced/workspace.hpp          ReducedWorkspace (the buffers, grouped per stage) and ReducedStage (its bits)
 ///   reduced/blocks.hpp             position: disturbanceJacobian (Mp, Map, JD), schurComplement (Ma, M),
 ///                                  factorReducedInertia

@@ -162,16 +162,27 @@ void schurComplement(const Model<S>& model, Data<S>& data, ReducedWorkspace<S>& 
   detail::positionStage(model, data, ws, q);
   if (ws.has(ReducedStage::Schur)) return;  // formed at this q already
   const Partition<S>& P = ws.partition;
-  // Ma: each active DoF's entries with the active DoFs of its joint and subtree, mirrored
-  ws.Ma.setZero();
+  const bool passive = ws.np > 0;
+  if (passive) negativeGramLower(ws.Yt, ws.M);  // M = −Map^T Mp^{-1} Map, then + Ma: Eq. 28
+  // Ma: each active DoF's entries with the active DoFs of its joint and subtree, mirrored. The entries off the
+  // tree's paths are never written: zero since the workspace was made. Active slots follow the DoFs' order, so
+  // (slot(c), sk) is in M's lower triangle.
   for (Index k = 0; k < model.nv(); ++k) {
     if (P.isPassive(k)) continue;
     const Index sk = P.slot(k), end = detail::subtreeDofEnd(model, k);
-    for (Index c = k; c < end; ++c)
-      if (!P.isPassive(c)) ws.Ma(P.slot(c), sk) = ws.Ma(sk, P.slot(c)) = detail::inertiaEntry(data, k, c);
+    for (Index c = k; c < end; ++c) {
+      if (P.isPassive(c)) continue;
+      const S value = detail::inertiaEntry(data, k, c);
+      ws.Ma(P.slot(c), sk) = ws.Ma(sk, P.slot(c)) = value;
+      if (passive) ws.M(P.slot(c), sk) += value;
+    }
   }
-  if (ws.np == 0) ws.M = ws.Ma;  // nothing passive (fixed base, all joints active): M = Ma
-  else schurUpdate(ws.Yt, ws.Ma, ws.M);  // M = Ma − Map^T Mp^{-1} Map, Eq. 28
+  if (passive) {
+    for (Index c = 1; c < ws.na; ++c)
+      for (Index r = 0; r < c; ++r) ws.M(r, c) = ws.M(c, r);
+  } else {
+    ws.M = ws.Ma;  // nothing passive (fixed base, all joints active): M = Ma
+  }
   ws.stages |= ReducedStage::Schur;
 }
 

@@ -2,13 +2,12 @@
 /// The factor kernels of the reduced operators: small dense steps written out by hand because the passive block Mp
 /// is small (6 × 6 for a free base) while the active side runs to a few hundred DoFs, a shape at which a library
 /// factorisation or a blocked product spends more on dispatch and packing than on arithmetic. They take plain
-/// matrices, not a workspace, so that the benchmark runs the same kernels on Pinocchio's CRBA (bench/pinocchio.cpp):
-/// that comparison is then of the inertia passes alone. No heap allocation; any scalar.
+/// matrices, not a workspace. No heap allocation; any scalar.
 ///
 ///   freeBaseFactor       a 6-DoF base's Mp = [I h̃; h̃^T m 1] factored through its centre of mass (one 3 × 3 Cholesky)
 ///   choleskyWithInverse  Mp = L L^T and L^{-1}, for any passive set
 ///   schurFactors         Yt = (L^{-1} Map)^T and JD^T = (Mp^{-1} Map)^T from L^{-1} and Map^T
-///   schurUpdate          M = Ma − Yt Yt^T = Ma − Map^T Mp^{-1} Map (Eq. 28)
+///   negativeGramLower    M's lower triangle = −Yt Yt^T, Eq. 28's dense part −Map^T Mp^{-1} Map
 
 #include <cmath>
 
@@ -130,18 +129,29 @@ void schurFactors(const MatrixX<S>& Linv, const MatrixX<S>& MapT, MatrixX<S>& Yt
   }
 }
 
-/// M = Ma − Yt Yt^T = Ma − Map^T Mp^{-1} Map (Eq. 28), na × na, both triangles: the lower one formed column by
-/// column (the axpys shorten down the columns), then mirrored. Yt: na × np, from schurFactors or FreeBaseFactor::apply.
+/// M's lower triangle (diagonal included) = −Yt Yt^T = −Map^T Mp^{-1} Map, the dense part of Eq. 28's Schur
+/// complement (Ma, sparse along the tree, is added by the caller). Yt: na × np, from schurFactors or
+/// FreeBaseFactor::apply. Column by column; for a free base (np = 6) the column's six entries of Yt stay in registers
+/// and each entry of M is stored once, rather than read and written by six axpys.
 template <typename S>
-void schurUpdate(const MatrixX<S>& Yt, const MatrixX<S>& Ma, MatrixX<S>& M) {
-  const Index np = Yt.cols(), na = Ma.rows();
+void negativeGramLower(const MatrixX<S>& Yt, MatrixX<S>& M) {
+  const Index np = Yt.cols(), na = Yt.rows();
+  if (np == 6) {
+    const S* Y0 = Yt.data();
+    const S *Y1 = Y0 + na, *Y2 = Y1 + na, *Y3 = Y2 + na, *Y4 = Y3 + na, *Y5 = Y4 + na;
+    for (Index c = 0; c < na; ++c) {
+      const S y0 = Y0[c], y1 = Y1[c], y2 = Y2[c], y3 = Y3[c], y4 = Y4[c], y5 = Y5[c];
+      S* m = M.col(c).data();
+      for (Index r = c; r < na; ++r)
+        m[r] = -(Y0[r] * y0 + Y1[r] * y1 + Y2[r] * y2 + Y3[r] * y3 + Y4[r] * y4 + Y5[r] * y5);
+    }
+    return;
+  }
   for (Index c = 0; c < na; ++c) {
     auto Mc = M.col(c).tail(na - c);
-    Mc = Ma.col(c).tail(na - c);
+    Mc.setZero();
     for (Index k = 0; k < np; ++k) Mc -= Yt(c, k) * Yt.col(k).tail(na - c);
   }
-  for (Index c = 1; c < na; ++c)
-    for (Index r = 0; r < c; ++r) M(r, c) = M(c, r);
 }
 
 }  // namespace unidyn
