@@ -337,6 +337,15 @@ Model<S> ModelBuilder<S>::build() const {
   }
   for (Index i = 0; i < N; ++i)
     for (int k = 0; k < m.joints_[i].nv; ++k) m.dof_joint_.push_back(i);
+  // λ: a joint without DoFs (fixed) passes its parent's last DoF on to its children
+  std::vector<Index> last_dof(N, -1);  // last DoF on the path from the base to body i, −1 if none
+  m.dof_parent_.resize(m.nv_);
+  for (Index i = 0; i < N; ++i) {
+    const Index up = i == 0 ? -1 : last_dof[m.parent_[i]];
+    const Index nvi = m.joints_[i].nv;
+    for (Index k = 0; k < nvi; ++k) m.dof_parent_[m.v_index_[i] + k] = k == 0 ? up : m.v_index_[i] + k - 1;
+    last_dof[i] = nvi > 0 ? m.v_index_[i] + nvi - 1 : up;
+  }
 
   // force laws: the base's from its mode, joints active unless set otherwise
   m.base_mode_ = base_mode_;

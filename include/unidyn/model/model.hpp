@@ -96,6 +96,9 @@ class Model {
   Index qIndex(Index i) const { return q_index_[i]; }
   Index vIndex(Index i) const { return v_index_[i]; }
   Index jointOfDof(Index k) const { return dof_joint_[k]; }  // which joint owns velocity index k
+  // λ(k), the DoF parent (RBDA §6.5): k − 1 within a joint, else the last DoF of the nearest ancestor joint
+  // with DoFs, −1 if none; λ(k) < k, and M's nonzeros off the diagonal lie on the λ-paths
+  Index dofParent(Index k) const { return dof_parent_[k]; }
 
   // per-DoF force laws, rest configuration and limits
   ForceLaw forceLaw(Index k) const { return law_[k]; }
@@ -144,7 +147,7 @@ class Model {
   }
 
   Index nq_ = 0, nv_ = 0;
-  std::vector<Index> parent_, subtree_end_, q_index_, v_index_, dof_joint_;
+  std::vector<Index> parent_, subtree_end_, q_index_, v_index_, dof_joint_, dof_parent_;
   std::vector<std::vector<Index>> children_;
   std::vector<std::string> body_names_, joint_names_;
   std::vector<Joint<S>> joints_;
