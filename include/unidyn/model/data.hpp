@@ -132,6 +132,22 @@ struct AbaData {
   auto buffers() const { return std::tie(IA, pA, U, Dinv, u, c, qdd); }
 };
 
+/// The tree-sparse factor M = L^T D L of the generalized inertia (ltdlFactor, ltdlSolveInPlace, forwardDynamicsCrba;
+/// RBDA §6.5).
+template <typename S>
+struct LtdlData {
+  explicit LtdlData(const Model<S>& model)
+      : LD(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(model.nv(), model.nv())),
+        run_start(static_cast<std::size_t>(model.nv()), 0),
+        qdd_crba(VectorX<S>::Zero(model.nv())) {}
+  // nv × nv, row-major (a row of L is what the factor and the solves sweep): L strictly below the diagonal (unit
+  // diagonal implied), D on it; written only on the λ-paths (M's nonzeros), the rest left as it was
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> LD;
+  std::vector<Index> run_start;  // nv, first DoF of the run of consecutive λ-ancestors (λ(j) = j − 1) that ends at k
+  VectorX<S> qdd_crba;           // nv, q̈ by forwardDynamicsCrba (base acceleration first)
+  auto buffers() const { return std::tie(LD, run_start, qdd_crba); }
+};
+
 /// The passive force laws (passiveForces) and the staged entry points (forwardDynamics, inverseDynamics).
 template <typename S>
 struct ForceData {
@@ -146,13 +162,14 @@ struct ForceData {
 };
 
 template <typename S>
-struct Data : KinematicsData<S>, FrameData<S>, RneaData<S>, CrbaData<S>, AbaData<S>, ForceData<S> {
+struct Data : KinematicsData<S>, FrameData<S>, RneaData<S>, CrbaData<S>, AbaData<S>, LtdlData<S>, ForceData<S> {
   explicit Data(const Model<S>& model)
       : KinematicsData<S>(model),
         FrameData<S>(model),
         RneaData<S>(model),
         CrbaData<S>(model),
         AbaData<S>(model),
+        LtdlData<S>(model),
         ForceData<S>(model) {}
 
   // energy, momentum, centre of mass (energy.hpp, kinematics.hpp): fixed size, no buffers
@@ -166,12 +183,13 @@ struct Data : KinematicsData<S>, FrameData<S>, RneaData<S>, CrbaData<S>, AbaData
     return sizeof(*this) + detail::heapBytesOf(KinematicsData<S>::buffers()) +
            detail::heapBytesOf(FrameData<S>::buffers()) + detail::heapBytesOf(RneaData<S>::buffers()) +
            detail::heapBytesOf(CrbaData<S>::buffers()) + detail::heapBytesOf(AbaData<S>::buffers()) +
-           detail::heapBytesOf(ForceData<S>::buffers());
+           detail::heapBytesOf(LtdlData<S>::buffers()) + detail::heapBytesOf(ForceData<S>::buffers());
   }
 
   static_assert(detail::listsEveryBuffer<KinematicsData<S>>() && detail::listsEveryBuffer<FrameData<S>>() &&
                     detail::listsEveryBuffer<RneaData<S>>() && detail::listsEveryBuffer<CrbaData<S>>() &&
-                    detail::listsEveryBuffer<AbaData<S>>() && detail::listsEveryBuffer<ForceData<S>>(),
+                    detail::listsEveryBuffer<AbaData<S>>() && detail::listsEveryBuffer<LtdlData<S>>() &&
+                    detail::listsEveryBuffer<ForceData<S>>(),
                 "a Data group has a member its buffers() does not list");
 };
 
