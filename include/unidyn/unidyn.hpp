@@ -20,6 +20,7 @@
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/algorithm/crba.hpp"
 #include "unidyn/algorithm/aba.hpp"
+#include "unidyn/algorithm/ltdl.hpp"
 #include "unidyn/algorithm/energy.hpp"
 #include "unidyn/algorithm/passive.hpp"
 #include "unidyn/algorithm/dynamics.hpp"
