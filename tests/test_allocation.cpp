@@ -131,6 +131,12 @@ TEST_CASE("dynamics calls do not allocate", "[allocation]") {
     CHECK(allocations([&] { passiveForces(m, d, q, v, tau); }) == 0);
     CHECK(allocations([&] { forwardDynamics(m, d, q, v, tau); }) == 0);
     CHECK(allocations([&] { forwardDynamics(m, d, q, v, tau, &fext); }) == 0);
+    crba(m, d, q);
+    CHECK(allocations([&] { ltdlFactor(m, d); }) == 0);
+    CHECK(allocations([&] { ltdlSolveInPlace(m, d, d.qdd_crba); }) == 0);
+    CHECK(allocations([&] { ltdlSolveInPlace(m, d, d.F_base.transpose()); }) == 0);  // a block of columns
+    CHECK(allocations([&] { forwardDynamicsCrba(m, d, q, v, tau); }) == 0);
+    CHECK(allocations([&] { forwardDynamicsCrba(m, d, q, v, tau, &fext); }) == 0);
     CHECK(allocations([&] { inverseDynamics(m, d, q, v, a); }) == 0);
     CHECK(allocations([&] { inverseDynamics(m, d, q, v, a, &fext); }) == 0);
     CHECK(allocations([&] {
