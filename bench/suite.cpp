@@ -13,10 +13,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <Eigen/Cholesky>
-
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/crba.hpp"
+#include "unidyn/algorithm/ltdl.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/model/configuration.hpp"
@@ -100,6 +99,37 @@ struct SplitForces {
   std::vector<VectorX<double>> tau_p, tau_a;
 };
 
+// FD_CRBA's factor and solve on their own, beside it (console and JSON only: the table's rows are the Algorithm
+// set). The factor is timed on the first state's M, formed once outside the loop: it copies data.M into data.LD
+// each call, so every call does the whole work (the flop count does not depend on q).
+void registerLtdlParts(const BenchModel& bm, const std::shared_ptr<const States>& states, const Options& options) {
+  const auto model = bm.model;
+  for (const char* part : {"LTDL_FACTOR", "LTDL_SOLVE"}) {
+    const bool factor = std::string(part) == "LTDL_FACTOR";
+    const std::string name = std::string(part) + "/" + bm.name + "/unidyn";
+    benchmark::internal::Benchmark* b =
+        benchmark::RegisterBenchmark(name.c_str(), [model, states, factor](benchmark::State& st) {
+          const Model<double>& m = *model;
+          Data<double> data(m);
+          const States& s = *states;
+          crba(m, data, s.q.front());
+          ltdlFactor(m, data);
+          if (factor)
+            timeLoop(st, s.q.size(), m.nv(), [&](size_t) {
+              ltdlFactor(m, data);
+              benchmark::DoNotOptimize(data.LD.data());
+            });
+          else
+            timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
+              data.qdd_crba = s.tau[k];
+              ltdlSolveInPlace(m, data, data.qdd_crba);
+              benchmark::DoNotOptimize(data.qdd_crba.data());
+            });
+        });
+    configure(b, options);
+  }
+}
+
 void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& states, Algorithm a,
                     const Options& options) {
   const std::string name = std::string(toString(a)) + "/" + bm.name + "/unidyn";
@@ -165,18 +195,12 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
         });
         break;
       }
-      case Algorithm::FdCrba: {
-        Eigen::LLT<MatrixX<double>> llt(m.nv());
-        VectorX<double> qdd(m.nv());
+      case Algorithm::FdCrba:
+        // crba, nonLinearEffects, the tree-sparse L^T D L of the whole (6 + d) system and its solve
         timeLoop(st, s.q.size(), m.nv(), [&](size_t k) {
-          crba(m, data, s.q[k]);
-          qdd = s.tau[k] - nonLinearEffects(m, data, s.q[k], s.v[k]);
-          llt.compute(data.M);
-          llt.solveInPlace(qdd);  // the whole (6 + d) system
-          benchmark::DoNotOptimize(qdd.data());
+          benchmark::DoNotOptimize(forwardDynamicsCrba(m, data, s.q[k], s.v[k], s.tau[k]).data());
         });
         break;
-      }
       case Algorithm::GenJacobian: {
         const auto ws = reduced();
         if (!ws) break;
@@ -191,6 +215,7 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
     st.counters["data_bytes"] = static_cast<double>(data.bytes());
   });
   configure(b, options);
+  if (a == Algorithm::FdCrba) registerLtdlParts(bm, states, options);
 }
 
 }  // namespace
