@@ -98,15 +98,19 @@ void ltdlFactor(const Model<S>& model, Data<S>& data) {
     const S dinv = S(1) / d;
     for (Index e = model.dofParent(k); e >= 0;) {
       const Index s = data.run_start[e];
-      for (Index i = e; i >= s; --i) {
+      for (Index i = e; i >= s; --i) {  // the run's rows, within the run: a triangle
         const S a = Lk[i] * dinv;
         S* Li = data.LD.row(i).data();
-        for (Index j = s; j <= i; ++j) Li[j] -= a * Lk[j];  // the rest of i's own run
-        for (Index e2 = model.dofParent(s); e2 >= 0;) {    // and the runs nearer the root
-          const Index s2 = data.run_start[e2];
+        for (Index j = s; j <= i; ++j) Li[j] -= a * Lk[j];
+      }
+      for (Index e2 = model.dofParent(s); e2 >= 0;) {  // and against each run nearer the root: a full block
+        const Index s2 = data.run_start[e2];
+        for (Index i = e; i >= s; --i) {
+          const S a = Lk[i] * dinv;
+          S* Li = data.LD.row(i).data();
           for (Index j = s2; j <= e2; ++j) Li[j] -= a * Lk[j];
-          e2 = model.dofParent(s2);
         }
+        e2 = model.dofParent(s2);
       }
       e = model.dofParent(s);
     }
