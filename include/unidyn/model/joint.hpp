@@ -111,6 +111,24 @@ struct Joint {
   int quaternionOffset() const {
     return type == JointType::Spherical ? 0 : type == JointType::Free ? 3 : -1;
   }
+  /// The same joint in scalar T (Model::cast): every field converted, the axis class kept as it was classified in S
+  /// (an axis that is exactly ±e_k stays so in any scalar wide enough for double's values).
+  template <typename T>
+  Joint<T> cast() const {
+    Joint<T> j;
+    j.type = type;
+    j.nq = nq;
+    j.nv = nv;
+    j.axis = axis.template cast<T>();
+    j.pitch = T(pitch);
+    j.Phi = Phi.template cast<T>();
+    j.PhiC = PhiC.template cast<T>();
+    j.axis_index = axis_index;
+    j.axis_sign = T(axis_sign);
+    j.mode_index = mode_index;
+    return j;
+  }
+
   /// Sets the axis of a revolute, prismatic or helical joint (normalised) and the free mode and axis class that
   /// follow from it.
   void setAxis(const Vector3<S>& a) {

@@ -65,6 +65,9 @@ struct Frame {
   std::string name;
   Index body = 0;
   Transform<S> placement;  // X from the body frame to this frame
+
+  template <typename T>
+  Frame<T> cast() const { return Frame<T>{name, body, placement.template cast<T>()}; }
 };
 
 template <typename S> class ModelBuilder;
@@ -135,8 +138,52 @@ class Model {
     return false;
   }
 
+  /// The same model in scalar T: every member converted (joints with their free and constrained modes and axis
+  /// classes, placements, inertias, force laws, stiffness and damping, rest configuration, limits, the flexible
+  /// base's Kb and Db, frames, gravity, total mass), names and topology copied. Nothing is re-derived, so a
+  /// cast to double is an exact copy and double → long double → double is exact; a Model<T> is what the algorithms
+  /// take for long double or an automatic-differentiation scalar (algorithm/derivatives.hpp).
+  template <typename T>
+  Model<T> cast() const {
+    Model<T> m;
+    m.nq_ = nq_;
+    m.nv_ = nv_;
+    m.parent_ = parent_;
+    m.subtree_end_ = subtree_end_;
+    m.q_index_ = q_index_;
+    m.v_index_ = v_index_;
+    m.dof_joint_ = dof_joint_;
+    m.children_ = children_;
+    m.body_names_ = body_names_;
+    m.joint_names_ = joint_names_;
+    m.joints_.reserve(joints_.size());
+    for (const Joint<S>& j : joints_) m.joints_.push_back(j.template cast<T>());
+    m.joint_placements_.reserve(joint_placements_.size());
+    for (const Transform<S>& X : joint_placements_) m.joint_placements_.push_back(X.template cast<T>());
+    m.inertias_.reserve(inertias_.size());
+    for (const RigidInertia<S>& I : inertias_) m.inertias_.push_back(I.template cast<T>());
+    m.law_ = law_;
+    m.stiffness_ = stiffness_.template cast<T>();
+    m.damping_ = damping_.template cast<T>();
+    m.q_rest_ = q_rest_.template cast<T>();
+    m.lower_ = lower_.template cast<T>();
+    m.upper_ = upper_.template cast<T>();
+    m.velocity_limit_ = velocity_limit_.template cast<T>();
+    m.effort_limit_ = effort_limit_.template cast<T>();
+    m.base_mode_ = base_mode_;
+    m.base_stiffness_ = base_stiffness_.template cast<T>();
+    m.base_damping_ = base_damping_.template cast<T>();
+    m.frames_.reserve(frames_.size());
+    for (const Frame<S>& f : frames_) m.frames_.push_back(f.template cast<T>());
+    m.end_effectors_ = end_effectors_;
+    m.gravity_ = gravity_.template cast<T>();
+    m.total_mass_ = T(total_mass_);
+    return m;
+  }
+
  private:
   friend class ModelBuilder<S>;
+  template <typename> friend class Model;  // cast<T> fills a Model<T>
   static Index find(const std::vector<std::string>& names, const std::string& name, const char* what) {
     for (size_t i = 0; i < names.size(); ++i)
       if (names[i] == name) return static_cast<Index>(i);

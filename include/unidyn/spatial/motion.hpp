@@ -65,6 +65,9 @@ struct Motion : SpatialVector<Motion<S>, S> {  // [ω; v]
   /// Force cross product, this ×* f (Featherstone's crf(this) f = −crm(this)^T f).
   inline Force<S> crossForce(const Force<S>& f) const;
 
+  template <typename T>
+  Motion<T> cast() const { return Motion<T>(Vector6<T>(this->data.template cast<T>())); }
+
   /// 6×6 matrix of `this ×` (crm); for reference code and tests.
   Matrix6<S> crossMatrix() const {
     Matrix6<S> m = Matrix6<S>::Zero();
@@ -82,6 +85,9 @@ struct Force : SpatialVector<Force<S>, S> {  // [n; f]
 
   /// Power f · V (frame-independent).
   S dot(const Motion<S>& m) const { return this->data.dot(m.data); }
+
+  template <typename T>
+  Force<T> cast() const { return Force<T>(Vector6<T>(this->data.template cast<T>())); }
 };
 
 template <typename S>
