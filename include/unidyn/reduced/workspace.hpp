@@ -15,6 +15,7 @@
 /// ModelError, naming what to run, when one is missing (a bit test: the check is always on).
 
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -212,8 +213,11 @@ bool crbaFieldsUnchanged(const ReducedWorkspace<S>& ws, const Data<S>& data) {
 
 /// True when the position stage is valid for q in this data: Blocks set, the same q bit for bit, and the pass's
 /// fields untouched since (crbaFieldsUnchanged). O(nq + N), against the pass's O(N) transforms and inertias.
+/// A scalar that carries more than its value (an AutoDiffScalar's derivatives) compares equal at equal values with
+/// other derivatives, so for such a scalar the stage is never taken as current.
 template <typename S, typename Q>
 bool positionStageCurrent(const ReducedWorkspace<S>& ws, const Data<S>& data, const Eigen::MatrixBase<Q>& q) {
+  if constexpr (!std::is_floating_point_v<S>) return false;
   if (!ws.has(ReducedStage::Blocks) || q.size() != ws.q_stamp.size()) return false;
   if (!(q.array() == ws.q_stamp.array()).all()) return false;
   return crbaFieldsUnchanged(ws, data);
