@@ -20,6 +20,8 @@ unidyn_test(test_dynamics test_dynamics.cpp)
 unidyn_test(test_reduced test_reduced.cpp)
 unidyn_test(test_cooperative test_cooperative.cpp)
 unidyn_test(test_cooperative_inverse test_cooperative_inverse.cpp)
+# the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics
+unidyn_test(test_scalar test_scalar.cpp)
 # counts every global operator new: its own executable, no Catch2 main shared with others
 unidyn_test(test_allocation test_allocation.cpp)
 
