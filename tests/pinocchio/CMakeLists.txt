@@ -49,6 +49,16 @@ if(pinocchio_FOUND AND TARGET pinocchio::pinocchio_headers)
   set_tests_properties(pinocchio_dynamics PROPERTIES
                        ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
 
+  # the forward dynamics' AD derivatives (algorithm/derivatives.hpp) against computeABADerivatives, header-only too;
+  # one lean translation unit (only aba-derivatives of Pinocchio's algorithms)
+  add_executable(test_pinocchio_derivatives test_pinocchio_derivatives.cpp)
+  target_link_libraries(test_pinocchio_derivatives PRIVATE unidyn::unidyn unidyn_catch_main unidyn_dev_flags
+                                                           pinocchio::pinocchio_headers)
+  target_include_directories(test_pinocchio_derivatives PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR})
+  add_test(NAME pinocchio_derivatives COMMAND test_pinocchio_derivatives)
+  set_tests_properties(pinocchio_derivatives PROPERTIES
+                       ENVIRONMENT "LD_LIBRARY_PATH=${_unidyn_pin_prefix}/lib:${_unidyn_pin_prefix}/lib64")
+
   # closed-chain forward dynamics (cooperative/) against constraintDynamics, header-only too: the space robot on
   # the mirror, and Baxter loaded by unidyn::urdf (Debian's urdfdom; header-only Pinocchio links no urdfdom of its
   # own) where urdfdom and example-robot-data are there, else that test case reports itself skipped
@@ -76,6 +86,7 @@ else()
   unidyn_pinocchio_skipped(pinocchio_kinematics "${_unidyn_pin_skip_msg}")
   unidyn_pinocchio_skipped(pinocchio_dynamics "${_unidyn_pin_skip_msg}")
   unidyn_pinocchio_skipped(pinocchio_closed_chain "${_unidyn_pin_skip_msg}")
+  unidyn_pinocchio_skipped(pinocchio_derivatives "${_unidyn_pin_skip_msg}")
 endif()
 
 # ---- URDF import: unidyn's loader against Pinocchio's parser, in two processes ------------------------------
