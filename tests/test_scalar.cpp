@@ -193,6 +193,7 @@ void requireSameModel(const Model<double>& a, const Model<double>& b) {
   }
   for (Index k = 0; k < a.nv(); ++k) {
     CHECK(a.jointOfDof(k) == b.jointOfDof(k));
+    CHECK(a.dofParent(k) == b.dofParent(k));
     CHECK(a.forceLaw(k) == b.forceLaw(k));
   }
   CHECK(sameMatrix(a.stiffness(), b.stiffness()));

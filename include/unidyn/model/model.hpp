@@ -156,6 +156,7 @@ class Model {
     m.q_index_ = q_index_;
     m.v_index_ = v_index_;
     m.dof_joint_ = dof_joint_;
+    m.dof_parent_ = dof_parent_;
     m.children_ = children_;
     m.body_names_ = body_names_;
     m.joint_names_ = joint_names_;
