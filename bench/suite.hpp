@@ -50,11 +50,13 @@ std::vector<BenchModel> schurModels(std::vector<std::string>* missing = nullptr)
 /// What is timed. The dynamics: ABA (forward), RNEA (inverse), CRBA (generalized inertia). The Schur-complement
 /// solve (algorithm/reduced.hpp, default partition: the base's DoFs passive):
 ///   SCHUR           form M = Ma − Map^T Mp^{-1} Map by the recursive path (schurComplement)
-///                   [Pinocchio: its CRBA, then the same 6 × 6 factorisation and rank-6 update]
+///                   [Pinocchio: its CRBA, then as its user writes it in Eigen (pinocchio_schur.hpp): the 6 × 6
+///                   LLT of Mp, Y = L⁻¹ Map, M = Ma − Yᵀ Y]
 ///   SCHUR_EXPLICIT  form M by the explicit path, the paper's dense operator products (reference/reduced.hpp)
 ///   FD_REDUCED      forward dynamics by the reduced M and its Cholesky factor (Eqs. 28, 26)
-///                   [Pinocchio: CRBA and nonlinear effects, then the same reduction and solves]
-///   FD_CRBA         forward dynamics by the full (6 + d) generalized inertia, nonlinear effects and Cholesky
+///                   [Pinocchio: CRBA and nonlinear effects, then that reduction, an LLT of M and the solves]
+///   FD_CRBA         forward dynamics by the full (6 + d) generalized inertia, nonlinear effects and its tree-sparse
+///                   L^T D L (forwardDynamicsCrba, algorithm/ltdl.hpp)
 ///                   [Pinocchio: CRBA, nonlinear effects and its tree-sparse Cholesky, cholesky::decompose/solve]
 ///   GJAC            the generalized Jacobians of every end-effector, J = Jq − Jb JD (Eq. 41; generalizedJacobians)
 ///                   [Pinocchio: computeJointJacobians, the target's yardstick: J within 2× of its time]
