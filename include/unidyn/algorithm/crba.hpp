@@ -38,24 +38,30 @@ void composeInto(const Transform<S>& X_BC, const Transform<S>& X_AB, Transform<S
 template <typename S, typename Q>
 void compositeInertiasInBase(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q, Index first_dof = 0) {
   const Index N = model.bodies();
-  // base to tip: placements (a loop of their own: detail::linkTransforms), then base → body transforms, each
-  // body's inertia and free modes in base coordinates
+  // base to tip: placements (a loop of their own: detail::linkTransforms), then base → body transforms, then each
+  // body's inertia and free modes in base coordinates. The last two are separate loops: the inertia's transform
+  // reads X in three- and four-wide loads, and an X just written element by element (composeInto) is still in the
+  // store buffer, which cannot forward one load from several stores, so each such load waits for the stores to
+  // retire (perf: a tenth of Panda's CRBA on that one load).
   detail::linkTransforms(model, data, q);
   for (Index i = 0; i < N; ++i) {
-    const Joint<S>& j = model.joint(i);
     const Index p = model.parent(i);
-    const Index iv = model.vIndex(i);
-    if (p < 0) {
+    if (p < 0)
       data.X_base[i] = Transform<S>::Identity();
+    else if (p == 0)
+      data.X_base[i] = data.X_up[i];
+    else
+      detail::composeInto(data.X_up[i], data.X_base[p], data.X_base[i]);
+  }
+  for (Index i = 0; i < N; ++i) {
+    const Joint<S>& j = model.joint(i);
+    const Index iv = model.vIndex(i);
+    if (model.parent(i) < 0) {
       data.Ic_base[i] = model.inertia(i);
       for (int k = 0; k < j.nv; ++k) data.Phi_base.col(iv + k) = j.Phi.col(k);
       continue;
     }
-    Transform<S>& X = data.X_base[i];
-    if (p == 0)
-      X = data.X_up[i];
-    else
-      detail::composeInto(data.X_up[i], data.X_base[p], X);
+    const Transform<S>& X = data.X_base[i];
     model.inertia(i).transformBackInto(X, data.Ic_base[i]);  // X^T Mᵢ X
     jointFreeModesIn(j, X, data.Phi_base.middleCols(iv, j.nv));
   }

@@ -43,6 +43,8 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     if (j.nv == 1) {
       vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));
       aJ = Motion<S>(Vector6<S>(j.Phi.col(0) * qdd[iv]));
+    } else if (j.nv == 0) {  // a fixed root or a fixed joint: no call
+      vJ = aJ = Motion<S>::Zero();
     } else {
       vJ = jointMotion(j, v.segment(iv, j.nv));
       aJ = jointMotion(j, qdd.segment(iv, j.nv));
@@ -53,7 +55,8 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     else
       data.A_g[i] = X.apply(data.A_g[p]) + aJ + data.V[i].cross(vJ);
     const RigidInertia<S>& I = model.inertia(i);
-    data.f[i] = I * data.A_g[i] + biasForce(I, data.V[i]);
+    data.f[i] = I * data.A_g[i];
+    if (p >= 0 || j.nv > 0) data.f[i] += biasForce(I, data.V[i]);  // a fixed root does not move: V = 0
     if (fext) data.f[i] -= (*fext)[i];
   }
   // tip to base: project onto the joints, carry the rest to the parent (fλ += X^T fᵢ, Eq. 17)
@@ -61,7 +64,7 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Joint<S>& j = model.joint(i);
     if (j.nv == 1)  // jointProject's one-DoF case, in line (as above)
       data.tau[model.vIndex(i)] = j.Phi.col(0).dot(data.f[i].data);
-    else
+    else if (j.nv > 0)
       jointProject(j, data.f[i].data, data.tau.segment(model.vIndex(i), j.nv));
     const Index p = model.parent(i);
     if (p >= 0) data.f[p] += data.X_up[i].applyTranspose(data.f[i]);

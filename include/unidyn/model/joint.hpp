@@ -278,19 +278,34 @@ Transform<S> linkTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>& 
   return X;
 }
 
+namespace detail {
+template <typename S, typename Out>
+void jointFreeModesGeneral(const Joint<S>& j, const Transform<S>& X, Out& out) {
+  for (int k = 0; k < j.nv; ++k) out.col(k) = X.applyInverse(Motion<S>(Vector6<S>(j.Phi.col(k)))).data;
+}
+}  // namespace detail
+
 /// The joint's free modes in the coordinates of another frame A, at A's origin: out.col(k) = X^{-1} Φ_k, with X the
-/// transform A → child body (crba's base-coordinate Φ', X = X_base). An aligned revolute joint's mode is [ω; r × ω]
-/// with ω = ±(row of E): no 6 × 6 product.
+/// transform A → child body (crba's base-coordinate Φ', X = X_base). An aligned joint's mode (Φ = ±e_k) is a row of
+/// E: [ω; r × ω] with ω = ±E.row(k) (revolute), [0; ±E.row(k − 3)] (prismatic), no 6 × 6 product; that case is
+/// written out here and the general one kept apart, so that this stays small enough for GCC to inline (out of line,
+/// the call was a tenth of Panda's CRBA).
 template <typename S, typename Out>
 void jointFreeModesIn(const Joint<S>& j, const Transform<S>& X, const Eigen::MatrixBase<Out>& out_) {
   auto& out = const_cast<Eigen::MatrixBase<Out>&>(out_);
-  if (j.type == JointType::Revolute && j.axis_index >= 0) {
-    const Vector3<S> w = j.axis_sign * X.E.row(j.axis_index).transpose();
-    out.col(0).template head<3>() = w;
-    out.col(0).template tail<3>() = X.r.cross(w);
+  if (j.mode_index < 0) {
+    detail::jointFreeModesGeneral(j, X, out);
     return;
   }
-  for (int k = 0; k < j.nv; ++k) out.col(k) = X.applyInverse(Motion<S>(Vector6<S>(j.Phi.col(k)))).data;
+  const int a = j.mode_index % 3;
+  const S w0 = j.axis_sign * X.E(a, 0), w1 = j.axis_sign * X.E(a, 1), w2 = j.axis_sign * X.E(a, 2);
+  if (j.mode_index < 3) {
+    out(0, 0) = w0, out(1, 0) = w1, out(2, 0) = w2;
+    out(3, 0) = X.r[1] * w2 - X.r[2] * w1, out(4, 0) = X.r[2] * w0 - X.r[0] * w2, out(5, 0) = X.r[0] * w1 - X.r[1] * w0;
+  } else {
+    out(0, 0) = S(0), out(1, 0) = S(0), out(2, 0) = S(0);
+    out(3, 0) = w0, out(4, 0) = w1, out(5, 0) = w2;
+  }
 }
 
 }  // namespace unidyn
