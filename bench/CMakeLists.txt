@@ -78,3 +78,21 @@ endif()
 
 add_executable(unidyn_benchmarks main.cpp)
 target_link_libraries(unidyn_benchmarks PRIVATE unidyn_bench_suite unidyn_dev_flags)
+
+# the forward dynamics' derivatives, unidyn's AD against Pinocchio's computeABADerivatives (derivatives.cpp): off by
+# default, because the 32-wide AD instantiation of aba at -O3 and Pinocchio's derivatives are minutes of compile
+# time that the suite and CI need not pay (tests/pinocchio/test_pinocchio_derivatives.cpp checks the same results)
+option(UNIDYN_BENCH_DERIVATIVES "Build unidyn_bench_derivatives (AD derivatives against computeABADerivatives)" OFF)
+if(UNIDYN_BENCH_DERIVATIVES AND UNIDYN_PINOCCHIO_FOUND)
+  # Pinocchio's headers through an object library, as for the suite: linked to the program they would put the
+  # wheel's library directory (its console_bridge) on the run path of a program that links Debian's urdfdom
+  add_library(unidyn_bench_derivatives_objects OBJECT derivatives.cpp)
+  target_include_directories(unidyn_bench_derivatives_objects PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(unidyn_bench_derivatives_objects PRIVATE unidyn::unidyn benchmark::benchmark
+                                                                 pinocchio::pinocchio_headers unidyn_dev_flags)
+  target_compile_options(unidyn_bench_derivatives_objects PRIVATE ${UNIDYN_BENCH_COMPILE_OPTIONS})
+  add_executable(unidyn_bench_derivatives $<TARGET_OBJECTS:unidyn_bench_derivatives_objects>)
+  target_link_libraries(unidyn_bench_derivatives PRIVATE unidyn_bench_suite unidyn_dev_flags)
+elseif(UNIDYN_BENCH_DERIVATIVES)
+  message(WARNING "unidyn: UNIDYN_BENCH_DERIVATIVES needs Pinocchio (UNIDYN_PINOCCHIO_PREFIX); not built")
+endif()
