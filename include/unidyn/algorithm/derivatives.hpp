@@ -21,12 +21,13 @@
 /// allocates, and the Model<AD> is only read (it may be shared between threads); the Data<AD> and every seeded input
 /// live in the workspace, made once.
 
-#include <unsupported/Eigen/AutoDiff>
-
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/dynamics.hpp"
 #include "unidyn/model/configuration.hpp"
 #include "unidyn/reduced/dynamics.hpp"
+
+// after unidyn's own headers: Debian's unsupported/Eigen/AutoDiff does not include Eigen/Core itself
+#include <unsupported/Eigen/AutoDiff>
 
 namespace unidyn {
 
