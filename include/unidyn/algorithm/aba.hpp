@@ -9,37 +9,39 @@
 namespace unidyn {
 
 namespace detail {
-// out = A^{-1} for a symmetric positive definite 6 × 6 A (a free joint's D = Iᴬ), by L D L^T in plain loops:
-// Eigen's LLT solve against the identity goes through its general triangular-solve kernels, several times
-// slower at this size.
+// out = A^{-1} for a symmetric positive definite 6 × 6 A (a free joint's D = Iᴬ): A = L D Lᵀ in plain loops with
+// six divisions, then A^{-1} = Zᵀ D^{-1} Z with Z = L^{-1}, one triangle computed. Eigen's LLT solve against the
+// identity goes through its general triangular-solve kernels; a division per entry (as this did before) cost a
+// free-floating robot with one arm a quarter of its ABA.
 template <typename S>
 void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
-  S L[6][6] = {}, D[6];
+  S L[6][6], D[6], Dr[6];
   for (int j = 0; j < 6; ++j) {
     S dj = A(j, j);
     for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * D[k];
     D[j] = dj;
+    Dr[j] = S(1) / dj;
     for (int i = j + 1; i < 6; ++i) {
       S lij = A(i, j);
       for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * D[k];
-      L[i][j] = lij / dj;
+      L[i][j] = lij * Dr[j];
     }
   }
-  // A^{-1} = L^{-T} D^{-1} L^{-1}: column c of L^{-1} by forward substitution, then back substitution
+  S Z[6][6];  // unit lower triangular: Z[i][c] = −Σ_{c ≤ k < i} L[i][k] Z[k][c]
   for (int c = 0; c < 6; ++c) {
-    S y[6];
-    for (int i = 0; i < 6; ++i) {
-      S yi = i == c ? S(1) : S(0);
-      for (int k = c; k < i; ++k) yi -= L[i][k] * y[k];
-      y[i] = yi;
-    }
-    for (int i = 0; i < 6; ++i) y[i] /= D[i];
-    for (int i = 5; i >= 0; --i) {
-      S xi = y[i];
-      for (int k = i + 1; k < 6; ++k) xi -= L[k][i] * out(k, c);
-      out(i, c) = xi;
+    Z[c][c] = S(1);
+    for (int i = c + 1; i < 6; ++i) {
+      S z = -L[i][c];
+      for (int k = c + 1; k < i; ++k) z -= L[i][k] * Z[k][c];
+      Z[i][c] = z;
     }
   }
+  for (int c = 0; c < 6; ++c)
+    for (int i = 0; i <= c; ++i) {
+      S x = S(0);
+      for (int k = c; k < 6; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
+      out(i, c) = out(c, i) = x;
+    }
 }
 
 // pa += Ia c + extra, written by three-wide halves (as the transforms that read pa next)
@@ -63,12 +65,21 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
   // and pᵃ, is never read, so their step ends at their own U, D and u (a sixth of a 6-DoF arm's backward pass)
   const bool fixed_root = model.bodies() > 0 && model.joint(0).nv == 0;
   for (Index i = 0; i < model.bodies(); ++i) {
-    const Motion<S> vJ = detail::velocityStep(model, data, i, v);
-    data.c[i] = model.parent(i) < 0 ? Motion<S>::Zero() : data.V[i].cross(vJ);
+    const Joint<S>& j = model.joint(i);
+    const Index p = model.parent(i), iv = model.vIndex(i);
+    // the joint's twist and the bias force in line (as rnea): out of line, each came back through memory that the
+    // next wide load waited on
+    Motion<S> vJ;
+    if (j.nv == 1) vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));
+    else if (j.nv == 0) vJ = Motion<S>::Zero();
+    else vJ = jointMotion(j, v.segment(iv, j.nv));
+    const Motion<S> Vi = p < 0 ? vJ : Motion<S>(data.X_up[i].apply(data.V[p]) + vJ);
+    data.V[i] = Vi;
+    data.c[i] = p < 0 ? Motion<S>::Zero() : Vi.cross(vJ);
     if (i == 0 && fixed_root) continue;
     const RigidInertia<S>& I = model.inertia(i);
     I.toMatrixInto(data.IA[i]);
-    data.pA[i] = biasForce(I, data.V[i]);
+    data.pA[i] = Vi.crossForce(I * Vi);
     if (fext) data.pA[i] -= (*fext)[i];
   }
   // tip to base: articulated inertias Iᴬ and bias forces pᴬ (RBDA Table 7.1)
@@ -79,22 +90,50 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     const bool passes_on = p > 0 || (p == 0 && !fixed_root);  // does the parent read this body's Iᵃ and pᵃ?
     if (d == 0 && !passes_on) continue;  // a fixed root (its Iᴬ and pᴬ were not even formed), or a body welded to it
     const Matrix6<S>& IA = data.IA[i];
+    if (d == 1 && j.mode_index >= 0) {
+      // the common case: a one-DoF joint whose Φ = ±e_k (an aligned axis) selects a column of Iᴬ, scalar D. Iᴬ is
+      // read element by element only: the children have just added into it so, and a wide load of an entry still
+      // in the store buffer waits for it to drain
+      const int k = j.mode_index;
+      const S sg = j.axis_sign;
+      S U[6];
+      for (int r = 0; r < 6; ++r) U[r] = sg * IA(r, k);
+      const S Dinv = S(1) / IA(k, k);
+      const S u = tau[model.vIndex(i)] - sg * data.pA[i].data[k];
+      for (int r = 0; r < 6; ++r) data.U[i](r, 0) = U[r];
+      data.Dinv[i](0, 0) = Dinv;
+      data.u[i][0] = u;
+      if (!passes_on) continue;
+      // Iᵃ = Iᴬ − U D⁻¹ Uᵀ at the 27 entries the transform reads (rows 0-2, and rows 3-5 at columns 3-5)
+      S W[6];
+      for (int r = 0; r < 6; ++r) W[r] = Dinv * U[r];
+      S Ia[6][6];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 6; ++c) Ia[r][c] = IA(r, c) - W[r] * U[c];
+      for (int r = 3; r < 6; ++r)
+        for (int c = 3; c < 6; ++c) Ia[r][c] = IA(r, c) - W[r] * U[c];
+      // pᵃ = pᴬ + Iᵃ c + U D⁻¹ u, Iᵃ's lower-left block being its upper-right's transpose
+      const S* cv = data.c[i].data.data();
+      Force<S> pa = data.pA[i];
+      for (int r = 0; r < 3; ++r) {
+        S top = W[r] * u, bottom = W[3 + r] * u;
+        for (int c = 0; c < 6; ++c) top += Ia[r][c] * cv[c];
+        for (int c = 0; c < 3; ++c) bottom += Ia[c][3 + r] * cv[c] + Ia[3 + r][3 + c] * cv[3 + c];
+        pa.data[r] += top;
+        pa.data[3 + r] += bottom;
+      }
+      detail::addTransformedInertiaBackBy(data.X_up[i], [&Ia](int r, int c) -> const S& { return Ia[r][c]; }, data.IA[p]);
+      data.pA[p] += data.X_up[i].applyTranspose(pa);
+      continue;
+    }
     Matrix6<S> Ia = IA;  // RBDA's Iᵃ: IA less what the joint's free modes take, carried to the parent
     Force<S> pa = data.pA[i];
-    if (d == 1) {
-      // the common case: a one-DoF joint, scalar D; Φ = ±e_k (an aligned axis) selects a column of Iᴬ
+    if (d == 1) {  // a one-DoF joint about a general axis
+      const Vector6<S> s = j.Phi.col(0);
       Vector6<S> U;
-      S D, sp;
-      if (j.mode_index >= 0) {
-        U = j.axis_sign * IA.col(j.mode_index);
-        D = IA(j.mode_index, j.mode_index);
-        sp = j.axis_sign * data.pA[i].data[j.mode_index];
-      } else {
-        const Vector6<S> s = j.Phi.col(0);
-        U.noalias() = IA * s;
-        D = s.dot(U);
-        sp = s.dot(data.pA[i].data);
-      }
+      U.noalias() = IA * s;
+      const S D = s.dot(U);
+      const S sp = s.dot(data.pA[i].data);
       const S Dinv = S(1) / D;
       const S u = tau[model.vIndex(i)] - sp;
       data.U[i].col(0) = U;
@@ -145,9 +184,9 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       const S Ua = Ui.template head<3>().dot(a.angular()) + Ui.template tail<3>().dot(a.linear());
       const S qdd = data.Dinv[i](0, 0) * (data.u[i][0] - Ua);
       data.qdd[iv] = qdd;
-      data.A_g[i] = a;
-      if (j.mode_index >= 0) data.A_g[i].data[j.mode_index] += j.axis_sign * qdd;
-      else data.A_g[i].data += j.Phi.col(0) * qdd;
+      // Φ q̈ added as a whole 6-vector, also for Φ = ±e_k (its zeros add nothing): the child's wide load of
+      // this A_g then forwards from wide stores
+      data.A_g[i].data = a.data + j.Phi.col(0) * qdd;
     } else if (d == 6) {
       auto qdd = data.qdd.template segment<6>(iv);
       qdd.noalias() = data.Dinv[i] * (data.u[i] - data.U[i].transpose() * a.data);

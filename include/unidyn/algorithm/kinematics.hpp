@@ -19,16 +19,6 @@ void linkTransforms(const Model<S>& model, Data<S>& data, const Eigen::MatrixBas
   }
 }
 
-/// Body i of the base-to-tip velocity pass that rnea and aba share, after linkTransforms: the twist
-/// data.V[i] = X_up V_λ + Φᵢ q̇ᵢ (Eq. 8). Returns the joint's relative twist vJ = Φᵢ q̇ᵢ.
-template <typename S, typename V>
-Motion<S> velocityStep(const Model<S>& model, Data<S>& data, Index i, const Eigen::MatrixBase<V>& v) {
-  const Joint<S>& j = model.joint(i);
-  const Motion<S> vJ = jointMotion(j, v.segment(model.vIndex(i), j.nv));
-  const Index p = model.parent(i);
-  data.V[i] = p < 0 ? vJ : data.X_up[i].apply(data.V[p]) + vJ;
-  return vJ;
-}
 }  // namespace detail
 
 /// Placements only. q: nq. Fills data.X_J, data.X_up, data.X_world.

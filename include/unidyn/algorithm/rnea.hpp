@@ -37,8 +37,8 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Transform<S>& X = data.X_up[i];
     const Index p = model.parent(i);
     const Index iv = model.vIndex(i);
-    // detail::velocityStep and jointMotion written out for the one-DoF joints: GCC keeps those helpers out of line
-    // here, a call per body that costs a 6-DoF arm a tenth of its RNEA (forcing them inline everywhere slows ABA)
+    // jointMotion written out for the one-DoF joints: GCC keeps it out of line here, a call per body that cost a
+    // 6-DoF arm a tenth of its RNEA (aba does the same)
     Motion<S> vJ, aJ;
     if (j.nv == 1) {
       vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));

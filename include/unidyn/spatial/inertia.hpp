@@ -118,13 +118,11 @@ struct RigidInertia {
   RigidInertia<T> cast() const { return RigidInertia<T>(T(mass), h.template cast<T>(), I.template cast<T>()); }
 };
 
-/// out += X^T I X for a general symmetric 6×6 inertia I given in B-coordinates (articulated inertias): the same
-/// inertia in A-coordinates, accumulated (aba's I^A_λ += X_up^T I^a X_up), element by element. Per
-/// 3 × 3 block it rotates (T = block E, then E^T T: the diagonal blocks' upper triangles only) and then shifts with
-/// cross products, Y = B' + r̃ C' and A' + r̃ B'^T + Y r̃^T, about 190 multiply-adds against 300 for the block
-/// products; I need only be symmetric in its diagonal blocks' use (both triangles of out are written).
-template <typename S>
-void addTransformedInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I, Matrix6<S>& out) {
+namespace detail {
+/// addTransformedInertiaBack with I read through an accessor I(r, c), called only at rows 0-2 (every column) and at
+/// rows 3-5, columns 3-5: aba passes Iᵃ as those 27 entries, never formed as a 6 × 6 matrix.
+template <typename S, typename Get>
+void addTransformedInertiaBackBy(const Transform<S>& X_AB, const Get& I, Matrix6<S>& out) {
   const Matrix3<S>& E = X_AB.E;
   const Vector3<S>& r = X_AB.r;
   S TA[3][3], TB[3][3], TC[3][3];
@@ -163,6 +161,17 @@ void addTransformedInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I, Ma
       out(3 + i, 3 + c) += Cp[i][c];
     }
   }
+}
+}  // namespace detail
+
+/// out += X^T I X for a general symmetric 6×6 inertia I given in B-coordinates (articulated inertias): the same
+/// inertia in A-coordinates, accumulated (aba's I^A_λ += X_up^T I^a X_up), element by element. Per
+/// 3 × 3 block it rotates (T = block E, then E^T T: the diagonal blocks' upper triangles only) and then shifts with
+/// cross products, Y = B' + r̃ C' and A' + r̃ B'^T + Y r̃^T, about 190 multiply-adds against 300 for the block
+/// products; I need only be symmetric in its diagonal blocks' use (both triangles of out are written).
+template <typename S>
+void addTransformedInertiaBack(const Transform<S>& X_AB, const Matrix6<S>& I, Matrix6<S>& out) {
+  detail::addTransformedInertiaBackBy(X_AB, [&I](int r, int c) -> const S& { return I(r, c); }, out);
 }
 
 /// X^T I X (addTransformedInertiaBack into a zero matrix).
