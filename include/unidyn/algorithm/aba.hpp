@@ -12,33 +12,43 @@ namespace detail {
 // out = A^{-1} for a symmetric positive definite 6 × 6 A (a free joint's D = Iᴬ): A = L D Lᵀ in plain loops with
 // six divisions, then A^{-1} = Zᵀ D^{-1} Z with Z = L^{-1}, one triangle computed. Eigen's LLT solve against the
 // identity goes through its general triangular-solve kernels; a division per entry (as this did before) cost a
-// free-floating robot with one arm a quarter of its ABA.
+// free-floating robot with one arm a quarter of its ABA, and so did the loops GCC left rolled (their bounds vary).
 template <typename S>
 void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
   S L[6][6], D[6], Dr[6];
+  UNIDYN_UNROLL
   for (int j = 0; j < 6; ++j) {
     S dj = A(j, j);
+    UNIDYN_UNROLL
     for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * D[k];
     D[j] = dj;
     Dr[j] = S(1) / dj;
+    UNIDYN_UNROLL
     for (int i = j + 1; i < 6; ++i) {
       S lij = A(i, j);
+      UNIDYN_UNROLL
       for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * D[k];
       L[i][j] = lij * Dr[j];
     }
   }
   S Z[6][6];  // unit lower triangular: Z[i][c] = −Σ_{c ≤ k < i} L[i][k] Z[k][c]
+  UNIDYN_UNROLL
   for (int c = 0; c < 6; ++c) {
     Z[c][c] = S(1);
+    UNIDYN_UNROLL
     for (int i = c + 1; i < 6; ++i) {
       S z = -L[i][c];
+      UNIDYN_UNROLL
       for (int k = c + 1; k < i; ++k) z -= L[i][k] * Z[k][c];
       Z[i][c] = z;
     }
   }
+  UNIDYN_UNROLL
   for (int c = 0; c < 6; ++c)
+    UNIDYN_UNROLL
     for (int i = 0; i <= c; ++i) {
       S x = S(0);
+      UNIDYN_UNROLL
       for (int k = c; k < 6; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
       out(i, c) = out(c, i) = x;
     }

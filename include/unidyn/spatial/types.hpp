@@ -5,6 +5,16 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+// Unrolls the loop that follows in full: for the short loops of the 6 × 6 kernels whose bounds depend on an outer
+// index, which GCC otherwise leaves rolled (a branch and a counter per multiply-add)
+#if defined(__clang__)
+#define UNIDYN_UNROLL _Pragma("unroll")
+#elif defined(__GNUC__)
+#define UNIDYN_UNROLL _Pragma("GCC unroll 8")
+#else
+#define UNIDYN_UNROLL
+#endif
+
 namespace unidyn {
 
 using Index = Eigen::Index;
