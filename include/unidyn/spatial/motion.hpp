@@ -21,6 +21,12 @@ struct SpatialVector {
     data.template head<3>() = angular_part;
     data.template tail<3>() = linear_part;
   }
+  // copied by three-wide halves too (below)
+  SpatialVector(const SpatialVector& o) { copyHalves(o); }
+  SpatialVector& operator=(const SpatialVector& o) {
+    copyHalves(o);
+    return *this;
+  }
   static Derived Zero() { return Derived(Vector6<S>::Zero()); }
 
   auto angular() { return data.template head<3>(); }
@@ -47,6 +53,12 @@ struct SpatialVector {
     angular() -= o.angular();
     linear() -= o.linear();
     return static_cast<Derived&>(*this);
+  }
+
+ private:
+  void copyHalves(const SpatialVector& o) {
+    data.template head<3>() = o.data.template head<3>();
+    data.template tail<3>() = o.data.template tail<3>();
   }
 };
 
