@@ -9,6 +9,7 @@
 
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 #include "bench_usage.hpp"
 #include "cli.hpp"
@@ -93,15 +94,23 @@ int runBench(const std::vector<std::string>& args) {
   char name[] = "unidyn bench";
   char* argv[] = {name, nullptr};
   benchmark::Initialize(&argc, argv);
-  bench::registerBenchmarks(models, options);
-  bench::Collector collector;
+  // model by model, each one's Pinocchio-by-URDF run straight after its own (rather than all of them after all of
+  // ours): on a shared machine the two halves of a ratio then see the same minute of load
   std::cerr << "unidyn bench: timing " << models.size() << " model(s)...\n";
-  benchmark::RunSpecifiedBenchmarks(&collector);
-  benchmark::ClearRegisteredBenchmarks();
-  std::vector<bench::Row> rows = collector.rows(models);
-  if (rows.empty()) throw std::runtime_error("no benchmark produced a result");
+  std::vector<bench::Row> rows;
   std::vector<std::string> notes;
-  if (with_pinocchio && options.pinocchio_urdf) notes = bench::addPinocchioUrdf(rows, models, options);
+  for (const bench::BenchModel& model : models) {
+    const std::vector<bench::BenchModel> one{model};
+    bench::registerBenchmarks(one, options);
+    bench::Collector collector;
+    benchmark::RunSpecifiedBenchmarks(&collector);
+    benchmark::ClearRegisteredBenchmarks();
+    std::vector<bench::Row> model_rows = collector.rows(one);
+    if (with_pinocchio && options.pinocchio_urdf && !model_rows.empty())
+      for (std::string& note : bench::addPinocchioUrdf(model_rows, one, options)) notes.push_back(std::move(note));
+    rows.insert(rows.end(), model_rows.begin(), model_rows.end());
+  }
+  if (rows.empty()) throw std::runtime_error("no benchmark produced a result");
   for (const std::string& note : notes) std::cerr << "unidyn bench: " << note << "\n";
 
   if (p.has("--json")) {

@@ -108,6 +108,7 @@ std::vector<std::pair<std::string, MatrixX<S>>> evaluate(const Model<S>& model, 
   put("gravityVector", gravityVector(model, data, q));
   put("crba", crba(model, data, q));
   put("forwardDynamics", forwardDynamics(model, data, q, v, tau));
+  put("forwardDynamicsCrba (L^T D L)", forwardDynamicsCrba(model, data, q, v, tau));
   put("inverseDynamics", inverseDynamics(model, data, q, v, qdd));
   put("passiveForces", passiveForces(model, data, q, v, tau));
   forwardKinematics(model, data, q, v, qdd);

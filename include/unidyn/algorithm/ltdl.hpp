@@ -8,6 +8,7 @@
 /// LD is row-major, so every inner loop is a contiguous sweep over a run. No heap allocation.
 
 #include <string>
+#include <type_traits>
 
 #include "unidyn/algorithm/crba.hpp"
 #include "unidyn/algorithm/rnea.hpp"
@@ -15,6 +16,12 @@
 namespace unidyn {
 
 namespace detail {
+// A scalar's value as a double for an error message: an AutoDiffScalar's value (recursively), not its derivatives.
+template <typename S>
+double valueAsDouble(const S& x) {
+  if constexpr (std::is_arithmetic_v<S>) return static_cast<double>(x);
+  else return valueAsDouble(x.value());
+}
 
 template <typename S>
 void ltdlCheckData(const Model<S>& model, const Data<S>& data, const char* who) {
@@ -92,7 +99,7 @@ void ltdlFactor(const Model<S>& model, Data<S>& data) {
     if (!(d > S(0))) {
       const Index jt = model.jointOfDof(k);
       throw ModelError("unidyn: ltdlFactor: the generalized inertia is not positive definite: pivot D = " +
-                       std::to_string(static_cast<double>(d)) + " at DoF " + std::to_string(k) + " (DoF " +
+                       std::to_string(detail::valueAsDouble(d)) + " at DoF " + std::to_string(k) + " (DoF " +
                        std::to_string(k - model.vIndex(jt)) + " of joint '" + model.jointName(jt) + "')");
     }
     const S dinv = S(1) / d;
