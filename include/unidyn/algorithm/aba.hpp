@@ -79,13 +79,34 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     const Index p = model.parent(i), iv = model.vIndex(i);
     // the joint's twist and the bias force in line (as rnea): out of line, each came back through memory that the
     // next wide load waited on
-    Motion<S> vJ;
-    if (j.nv == 1) vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));
-    else if (j.nv == 0) vJ = Motion<S>::Zero();
-    else vJ = jointMotion(j, v.segment(iv, j.nv));
-    const Motion<S> Vi = p < 0 ? vJ : Motion<S>(data.X_up[i].apply(data.V[p]) + vJ);
+    Motion<S> Vi;
+    if (j.mode_index >= 0 && p >= 0) {
+      // Φ = ±e_k: Φ q̇ adds to one entry, and c = Vᵢ × Φ q̇ is a cross product with a unit axis (as rnea)
+      const unsigned e = static_cast<unsigned>(j.mode_index) % 3u, e1 = (e + 1) % 3u, e2 = (e + 2) % 3u;
+      const bool linear = j.mode_index >= 3;
+      const S w = j.axis_sign * v[iv];
+      Vi = data.X_up[i].apply(data.V[p]);
+      Vi.data[(linear ? 3 : 0) + e] += w;
+      Motion<S> c = Motion<S>::Zero();
+      if (!linear) {
+        c.data[e1] = w * Vi.data[e2];
+        c.data[e2] = -w * Vi.data[e1];
+        c.data[3 + e1] = w * Vi.data[3 + e2];
+        c.data[3 + e2] = -w * Vi.data[3 + e1];
+      } else {
+        c.data[3 + e1] = w * Vi.data[e2];
+        c.data[3 + e2] = -w * Vi.data[e1];
+      }
+      data.c[i] = c;
+    } else {
+      Motion<S> vJ;
+      if (j.nv == 1) vJ = Motion<S>(Vector6<S>(j.Phi.col(0) * v[iv]));
+      else if (j.nv == 0) vJ = Motion<S>::Zero();
+      else vJ = jointMotion(j, v.segment(iv, j.nv));
+      Vi = p < 0 ? vJ : Motion<S>(data.X_up[i].apply(data.V[p]) + vJ);
+      data.c[i] = p < 0 ? Motion<S>::Zero() : Vi.cross(vJ);
+    }
     data.V[i] = Vi;
-    data.c[i] = p < 0 ? Motion<S>::Zero() : Vi.cross(vJ);
     if (i == 0 && fixed_root) continue;
     const RigidInertia<S>& I = model.inertia(i);
     I.toMatrixInto(data.IA[i]);

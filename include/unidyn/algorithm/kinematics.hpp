@@ -13,9 +13,22 @@ namespace detail {
 /// (forwardKinematics has its own loop: it also keeps X_J and X_world, so it forms X_up from X_J.)
 template <typename S, typename Q>
 void linkTransforms(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
-  for (Index i = 0; i < model.bodies(); ++i) {
+  const Index N = model.bodies();
+  // every aligned revolute joint's sin and cos first, in one loop over the bodies' angles (0 for the other joints):
+  // sinCosInPlace vectorizes it, where body by body each is a chain of dependent multiply-adds
+  S* s = data.joint_sin.data();
+  S* c = data.joint_cos.data();
+  for (Index i = 0; i < N; ++i) {
     const Joint<S>& j = model.joint(i);
-    linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
+    s[i] = j.type == JointType::Revolute && j.axis_index >= 0 ? S(q[model.qIndex(i)]) : S(0);
+  }
+  sinCosInPlace(s, c, N);
+  for (Index i = 0; i < N; ++i) {
+    const Joint<S>& j = model.joint(i);
+    if (j.type == JointType::Revolute && j.axis_index >= 0)
+      alignedRevoluteLinkTransformInto(j, s[i], c[i], model.jointPlacement(i), data.X_up[i]);
+    else
+      linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);
   }
 }
 

@@ -37,6 +37,34 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Transform<S>& X = data.X_up[i];
     const Index p = model.parent(i);
     const Index iv = model.vIndex(i);
+    const RigidInertia<S>& I = model.inertia(i);
+    if (j.mode_index >= 0 && p >= 0) {
+      // Φ = ±e_k (an aligned revolute or prismatic joint): Φ q̇ and Φ q̈ add to one entry, and Vᵢ × Φ q̇ is a cross
+      // product with a unit axis, two products per half (the 6 × 6 forms spend a body's sixth on zeros)
+      // k = 3 · linear + e, e the axis (unsigned: the compiler then sees every index below in range)
+      const unsigned e = static_cast<unsigned>(j.mode_index) % 3u, e1 = (e + 1) % 3u, e2 = (e + 2) % 3u;
+      const bool linear = j.mode_index >= 3;
+      const S w = j.axis_sign * v[iv], a = j.axis_sign * qdd[iv];
+      Motion<S> Vi = X.apply(data.V[p]);
+      Motion<S> Ai = X.apply(data.A_g[p]);
+      Vi.data[(linear ? 3 : 0) + e] += w;
+      Ai.data[(linear ? 3 : 0) + e] += a;
+      // x × e_e = x[e2] e_e1 − x[e1] e_e2
+      if (!linear) {  // [ω; v] × [w e_e; 0] = [ω × w e_e; v × w e_e]
+        Ai.data[e1] += w * Vi.data[e2];
+        Ai.data[e2] -= w * Vi.data[e1];
+        Ai.data[3 + e1] += w * Vi.data[3 + e2];
+        Ai.data[3 + e2] -= w * Vi.data[3 + e1];
+      } else {  // [ω; v] × [0; w e_e] = [0; ω × w e_e]
+        Ai.data[3 + e1] += w * Vi.data[e2];
+        Ai.data[3 + e2] -= w * Vi.data[e1];
+      }
+      data.V[i] = Vi;
+      data.A_g[i] = Ai;
+      data.f[i] = I * Ai + biasForce(I, Vi);
+      if (fext) data.f[i] -= (*fext)[i];
+      continue;
+    }
     // jointMotion written out for the one-DoF joints: GCC keeps it out of line here, a call per body that cost a
     // 6-DoF arm a tenth of its RNEA (aba does the same)
     Motion<S> vJ, aJ;
@@ -54,7 +82,6 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
       data.A_g[i] = X.apply(a_world) + aJ;
     else
       data.A_g[i] = X.apply(data.A_g[p]) + aJ + data.V[i].cross(vJ);
-    const RigidInertia<S>& I = model.inertia(i);
     data.f[i] = I * data.A_g[i];
     if (p >= 0 || j.nv > 0) data.f[i] += biasForce(I, data.V[i]);  // a fixed root does not move: V = 0
     if (fext) data.f[i] -= (*fext)[i];
@@ -62,7 +89,9 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   // tip to base: project onto the joints, carry the rest to the parent (fλ += X^T fᵢ, Eq. 17)
   for (Index i = model.bodies(); i-- > 0;) {
     const Joint<S>& j = model.joint(i);
-    if (j.nv == 1)  // jointProject's one-DoF case, in line (as above)
+    if (j.mode_index >= 0)
+      data.tau[model.vIndex(i)] = j.axis_sign * data.f[i].data[static_cast<unsigned>(j.mode_index) % 6u];
+    else if (j.nv == 1)  // jointProject's one-DoF case, in line (as above)
       data.tau[model.vIndex(i)] = j.Phi.col(0).dot(data.f[i].data);
     else if (j.nv > 0)
       jointProject(j, data.f[i].data, data.tau.segment(model.vIndex(i), j.nv));

@@ -51,14 +51,17 @@ struct KinematicsData {
         X_world(model.bodies()),
         V(model.bodies(), Motion<S>::Zero()),
         a_vp(model.bodies(), Motion<S>::Zero()),
-        A(model.bodies(), Motion<S>::Zero()) {}
+        A(model.bodies(), Motion<S>::Zero()),
+        joint_sin(model.bodies(), S(0)),
+        joint_cos(model.bodies(), S(1)) {}
   std::vector<Transform<S>> X_J;      // N, joint transform X_J(q), predecessor → body
   std::vector<Transform<S>> X_up;     // N, X_J X_T, parent → body (the paper's ⁱ⁻¹ᵢX, RBDA's X_up)
   std::vector<Transform<S>> X_world;  // N, world → body; rotationMatrix()/position() give the body's pose
   std::vector<Motion<S>> V;           // N, body twist Vᵢ = X_up Vλ + Φᵢ q̇ᵢ (Eq. 8)
   std::vector<Motion<S>> a_vp;        // N, velocity-product acceleration X_up a_vp,λ + Vᵢ × Φᵢ q̇ᵢ (V̇ᵢ at q̈ = 0)
   std::vector<Motion<S>> A;           // N, body acceleration V̇ᵢ = X_up V̇λ + Φᵢ q̈ᵢ + Vᵢ × Φᵢ q̇ᵢ (Eq. 15)
-  auto buffers() const { return std::tie(X_J, X_up, X_world, V, a_vp, A); }
+  std::vector<S> joint_sin, joint_cos;  // N, sin θ and cos θ of each aligned revolute joint (0 and 1 elsewhere)
+  auto buffers() const { return std::tie(X_J, X_up, X_world, V, a_vp, A, joint_sin, joint_cos); }
 };
 
 /// Frames and end-effector Jacobians (updateFramePlacements, frameJacobian, endEffectorJacobians).

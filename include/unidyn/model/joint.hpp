@@ -232,6 +232,22 @@ Transform<S> jointTransform(const Joint<S>& j, const Eigen::MatrixBase<Derived>&
   return Transform<S>::Identity();
 }
 
+/// The link transform of a revolute joint about ±x, ±y or ±z (axis_index ≥ 0) from s = sin θ and c = cos θ: E_J =
+/// R_a(θ)^T turns rows b and d of X_T's rotation (the two others, cyclic) by θ (by −θ for a negative axis) and keeps
+/// its origin. out must not alias X_T.
+template <typename S>
+UNIDYN_INLINE void alignedRevoluteLinkTransformInto(const Joint<S>& j, const S& s_theta, const S& c,
+                                                    const Transform<S>& X_T, Transform<S>& out) {
+  const S s = s_theta * j.axis_sign;
+  const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
+  for (int col = 0; col < 3; ++col) {
+    out.E(a, col) = X_T.E(a, col);
+    out.E(b, col) = c * X_T.E(b, col) + s * X_T.E(d, col);
+    out.E(d, col) = c * X_T.E(d, col) - s * X_T.E(b, col);
+  }
+  out.r = X_T.r;
+}
+
 /// The paper's link transform ⁱ⁻¹ᵢX = X_J(q) X_T, parent → body, for joint j with placement X_T, into out (which
 /// must not alias X_T), composed without a general 3 × 3 product where the joint allows it: a revolute joint about
 /// ±x, ±y or ±z only mixes two rows of X_T's rotation and keeps its origin, a prismatic joint only moves the origin,
@@ -246,17 +262,9 @@ void linkTransformInto(const Joint<S>& j, const Eigen::MatrixBase<Derived>& qj, 
       return;
     case JointType::Revolute:
       if (j.axis_index >= 0) {
-        // E_J = R_a(θ)^T: rows b and d (the two others, cyclic) turn by θ (by −θ for a negative axis)
         S s, c;
         sinCos(S(qj[0]), s, c);
-        s *= j.axis_sign;
-        const int a = j.axis_index, b = (a + 1) % 3, d = (a + 2) % 3;
-        for (int col = 0; col < 3; ++col) {
-          out.E(a, col) = X_T.E(a, col);
-          out.E(b, col) = c * X_T.E(b, col) + s * X_T.E(d, col);
-          out.E(d, col) = c * X_T.E(d, col) - s * X_T.E(b, col);
-        }
-        out.r = X_T.r;
+        alignedRevoluteLinkTransformInto(j, s, c, X_T, out);
         return;
       }
       break;

@@ -12,6 +12,7 @@
 /// sin and cos.
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -26,20 +27,16 @@ inline void sinCos(const S& x, S& s, S& c) {
   c = cos(x);
 }
 
-/// The same for double, without libm on |x| ≤ 1e5.
-inline void sinCos(double x, double& s, double& c) {
-  if (!(std::abs(x) <= 1e5)) {  // large or non-finite: libm's reduction
-    s = std::sin(x);
-    c = std::cos(x);
-    return;
-  }
+namespace detail {
+/// The polynomial path of sinCos(double) alone, for |x| ≤ 1e5: no branch, so a loop of it vectorizes.
+inline void sinCosReduced(double x, double& s, double& c) {
   // k = round(x · 2/π) by the 1.5 · 2^52 shift (round to nearest in the current mode); its low bits are k's
   constexpr double kShift = 6755399441055744.0;
   const double t = x * 0.6366197723675814 + kShift;
   const double k = t - kShift;
   std::uint64_t bits;
   std::memcpy(&bits, &t, sizeof bits);
-  const unsigned quadrant = static_cast<unsigned>(bits) & 3u;
+  const std::uint64_t quadrant = bits & 3u;  // 64-bit, as wide as the doubles: the loop of it vectorizes
   // π/2 = P1 + P2 + P3, P1 and P2 of 33 significant bits (0x1.921fb544p+0, 0x1.0b4611a6p-34)
   const double r = ((x - k * 1.5707963267341256) - k * 6.077100506303966e-11) - k * 2.0222662487959506e-21;
   const double r2 = r * r;
@@ -55,6 +52,46 @@ inline void sinCos(double x, double& s, double& c) {
   const double s0 = swap ? cr : sr, c0 = swap ? sr : cr;
   s = (quadrant & 2u) ? -s0 : s0;
   c = ((quadrant + 1u) & 2u) ? -c0 : c0;
+}
+
+}  // namespace detail
+
+/// The same for double, without libm on |x| ≤ 1e5.
+inline void sinCos(double x, double& s, double& c) {
+  if (!(std::abs(x) <= 1e5)) {  // large or non-finite: libm's reduction
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  detail::sinCosReduced(x, s, c);
+}
+
+/// sin and cos of n angles at once: s holds the angles on entry and their sines on return, c their cosines.
+template <typename S>
+inline void sinCosInPlace(S* s, S* c, std::ptrdiff_t n) {
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const S x = s[k];
+    sinCos(x, s[k], c[k]);
+  }
+}
+
+/// For double, one branch-free loop when every angle is in the polynomial's range: at -O3 GCC runs it four or eight
+/// angles to a vector instruction, where one angle at a time is a chain of ~20 dependent multiply-adds per joint
+/// (perf: a seventh of Panda's CRBA was sinCos, called body by body).
+inline void sinCosInPlace(double* s, double* c, std::ptrdiff_t n) {
+  bool in_range = true;
+  for (std::ptrdiff_t k = 0; k < n; ++k) in_range &= std::abs(s[k]) <= 1e5;
+  if (!in_range) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const double x = s[k];
+      sinCos(x, s[k], c[k]);
+    }
+    return;
+  }
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const double x = s[k];
+    detail::sinCosReduced(x, s[k], c[k]);
+  }
 }
 
 }  // namespace unidyn

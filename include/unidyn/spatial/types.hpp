@@ -15,6 +15,14 @@
 #define UNIDYN_UNROLL
 #endif
 
+// Inlined whatever the compiler's size heuristics say. Only where measured to gain (an aligned joint's link
+// transform, which GCC left as a call per body): forced on Transform::apply, it slowed aba by 5-10 %
+#if defined(__GNUC__) || defined(__clang__)
+#define UNIDYN_INLINE inline __attribute__((always_inline))
+#else
+#define UNIDYN_INLINE inline
+#endif
+
 namespace unidyn {
 
 using Index = Eigen::Index;
