@@ -20,6 +20,7 @@ std::atomic<long> g_eigen_mallocs{0};
 
 #include "support/random_model.hpp"
 #include "unidyn/algorithm/cooperative.hpp"
+#include "unidyn/algorithm/derivatives.hpp"
 #include "unidyn/models/space_robot.hpp"
 
 // These replace the global allocation functions; pairing malloc with free inside them is the point.
@@ -149,6 +150,17 @@ TEST_CASE("dynamics calls do not allocate", "[allocation]") {
             (void)centroidalMomentum(d);
           }) == 0);
   }
+}
+
+TEST_CASE("an AutoDiffScalar aba call does not allocate (fixed-size derivatives)", "[allocation][scalar]") {
+  test::RandomTree<S> r(970);
+  const Model<S> md = r.tree(BaseMode::FreeFloating, 20, 4, /*gravity=*/true);
+  const Model<AutoDiff> m = md.cast<AutoDiff>();
+  const VectorX<AutoDiff> q = r.config(md).cast<AutoDiff>(), tau = r.velocity(md).cast<AutoDiff>();
+  VectorX<AutoDiff> v = r.velocity(md).cast<AutoDiff>();
+  for (Index k = 0; k < m.nv() && k < kDerivativeBatch; ++k) v[k].derivatives() = AutoDiff::DerType::Unit(k);
+  Data<AutoDiff> d(m);
+  CHECK(allocations([&] { aba(m, d, q, v, tau); }) == 0);
 }
 
 TEST_CASE("reduced-operator calls do not allocate", "[allocation][reduced]") {

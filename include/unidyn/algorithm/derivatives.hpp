@@ -29,6 +29,17 @@
 // after unidyn's own headers: Debian's unsupported/Eigen/AutoDiff does not include Eigen/Core itself
 #include <unsupported/Eigen/AutoDiff>
 
+namespace Eigen {
+// isinf, isnan, isfinite of an AutoDiffScalar: its value's. Eigen's AutoDiff module has none, and Eigen's numext
+// versions find these by argument-dependent lookup: SelfAdjointEigenSolver (through hypot) needs them.
+template <typename D>
+bool isinf(const AutoDiffScalar<D>& x) { return numext::isinf(x.value()); }
+template <typename D>
+bool isnan(const AutoDiffScalar<D>& x) { return numext::isnan(x.value()); }
+template <typename D>
+bool isfinite(const AutoDiffScalar<D>& x) { return numext::isfinite(x.value()); }
+}  // namespace Eigen
+
 namespace unidyn {
 
 /// Directions per AD pass of the default AD scalar: its derivatives' fixed size.

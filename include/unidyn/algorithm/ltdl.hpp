@@ -8,7 +8,6 @@
 /// LD is row-major, so every inner loop is a contiguous sweep over a run. No heap allocation.
 
 #include <string>
-#include <type_traits>
 
 #include "unidyn/algorithm/crba.hpp"
 #include "unidyn/algorithm/rnea.hpp"
@@ -16,12 +15,6 @@
 namespace unidyn {
 
 namespace detail {
-// A scalar's value as a double for an error message: an AutoDiffScalar's value (recursively), not its derivatives.
-template <typename S>
-double valueAsDouble(const S& x) {
-  if constexpr (std::is_arithmetic_v<S>) return static_cast<double>(x);
-  else return valueAsDouble(x.value());
-}
 
 template <typename S>
 void ltdlCheckData(const Model<S>& model, const Data<S>& data, const char* who) {

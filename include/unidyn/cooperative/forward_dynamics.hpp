@@ -109,7 +109,7 @@ void solveGraspWrenches(ClosedChainWorkspace<S>& ws) {
   if (st.on_singular == SingularGrasp::Throw)
     throw ModelError("unidyn: closedChainForwardDynamics: the grasp system is singular (H + W Mo^{-1} W^T has rank " +
                      std::to_string(ws.rank) + " of " + std::to_string(6 * ws.m) + ", condition estimate " +
-                     std::to_string(static_cast<double>(ws.condition)) + ")");
+                     std::to_string(detail::valueAsDouble(ws.condition)) + ")");
   ws.fe.noalias() = ws.A_eig.eigenvectors() * ws.eig_tmp;
 }
 

@@ -185,11 +185,11 @@ void checkInternalWrench(const CooperativeSystem<S>& sys, const CooperativeInver
   if (!sum.allFinite() || sum.template head<3>().norm() > ws.settings.internal_tolerance * scale_n ||
       sum.template tail<3>().norm() > ws.settings.internal_tolerance * scale_f)
     throw ModelError("unidyn: cooperativeInverseDynamics: f_int is not an internal wrench: its resultant on the object "
-                     "W^T f_int has moment " + std::to_string(static_cast<double>(sum.template head<3>().norm())) +
-                     " and force " + std::to_string(static_cast<double>(sum.template tail<3>().norm())) +
-                     " against grasp resultants of " + std::to_string(static_cast<double>(scale_n)) + " and " +
-                     std::to_string(static_cast<double>(scale_f)) + " (relative tolerance " +
-                     std::to_string(static_cast<double>(ws.settings.internal_tolerance)) + ")");
+                     "W^T f_int has moment " + std::to_string(detail::valueAsDouble(sum.template head<3>().norm())) +
+                     " and force " + std::to_string(detail::valueAsDouble(sum.template tail<3>().norm())) +
+                     " against grasp resultants of " + std::to_string(detail::valueAsDouble(scale_n)) + " and " +
+                     std::to_string(detail::valueAsDouble(scale_f)) + " (relative tolerance " +
+                     std::to_string(detail::valueAsDouble(ws.settings.internal_tolerance)) + ")");
 }
 
 // ws.y = (J J^T)⁺ ws.y in place, Cholesky or the eigen fallback (sets ws.singular, ws.rank).

@@ -126,8 +126,8 @@ class CooperativeSystem {
  private:
   void checkObject() const {
     const auto bad = [](const std::string& what) { throw ModelError("unidyn: cooperative system: " + what); };
-    if (!(object_.mass > S(0)) || !std::isfinite(static_cast<double>(object_.mass)))
-      bad("object.mass must be finite and > 0, got " + std::to_string(static_cast<double>(object_.mass)));
+    if (!(object_.mass > S(0)) || !std::isfinite(detail::valueAsDouble(object_.mass)))
+      bad("object.mass must be finite and > 0, got " + std::to_string(detail::valueAsDouble(object_.mass)));
     if (!object_.com.allFinite()) bad("object.com is not finite");
     if (!object_.inertia.allFinite()) bad("object.inertia is not finite");
     if (!object_.inertia.isApprox(object_.inertia.transpose(), S(1e-9)))

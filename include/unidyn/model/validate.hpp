@@ -16,7 +16,7 @@ namespace unidyn::validate {
 template <typename S>
 std::string num(S x) {
   std::ostringstream os;
-  os << double(x);
+  os << detail::valueAsDouble(x);
   return os.str();
 }
 
@@ -24,7 +24,7 @@ template <typename Derived>
 std::string vec(const Eigen::MatrixBase<Derived>& v) {
   std::ostringstream os;
   os << "(";
-  for (Index k = 0; k < v.size(); ++k) os << (k ? ", " : "") << double(v[k]);
+  for (Index k = 0; k < v.size(); ++k) os << (k ? ", " : "") << detail::valueAsDouble(v[k]);
   os << ")";
   return os.str();
 }

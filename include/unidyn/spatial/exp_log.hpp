@@ -9,12 +9,26 @@
 /// order). Coefficients near θ = 0 come from their Taylor series (below θ = 1) to keep full precision.
 
 #include <cmath>
+#include <type_traits>
 
 #include "unidyn/spatial/transform.hpp"
 
 namespace unidyn {
 
 namespace detail {
+// atan2 in scalar S: std::atan2 for an arithmetic type; for an AutoDiffScalar the value's atan2 and the chain rule in
+// S's own derivative type (Eigen's atan2 of an AutoDiffScalar returns one with a dynamic, heap-allocated derivative).
+template <typename S>
+S atan2Scalar(const S& y, const S& x) {
+  if constexpr (std::is_arithmetic_v<S>) {
+    return std::atan2(y, x);
+  } else {
+    const auto yv = y.value(), xv = x.value();
+    using D = typename S::DerType;
+    return S(atan2Scalar(yv, xv), D((y.derivatives() * xv - x.derivatives() * yv) / (xv * xv + yv * yv)));
+  }
+}
+
 // Σ_{m<10} (−x)^m (m + 1)^k / (2m + p)! for x = θ² < 1, k = 0 or 1 (the first omitted term is < 1e-19 of the sum).
 template <typename S>
 S rodriguesSeries(S x, int p, int k = 0) {
@@ -91,7 +105,6 @@ Matrix3<S> expSO3(const Vector3<S>& w) {
 /// Rotation vector ω with exp(ω̃) = R, |ω| ≤ π; robust near 0 and π (through the quaternion).
 template <typename S>
 Vector3<S> logSO3(const Matrix3<S>& R) {
-  using std::atan2;
   Quaternion<S> q(R);
   if (q.w() < S(0)) q.coeffs() = -q.coeffs();
   const Vector3<S> u = q.vec();
@@ -99,7 +112,7 @@ Vector3<S> logSO3(const Matrix3<S>& R) {
   if (n2 < S(1e-16)) return (S(2) / q.w()) * (S(1) - n2 / (S(3) * q.w() * q.w())) * u;
   using std::sqrt;
   const S n = sqrt(n2);
-  return (S(2) * atan2(n, q.w()) / n) * u;
+  return (S(2) * detail::atan2Scalar(n, q.w()) / n) * u;
 }
 
 /// Pose exp(ξ) of a body twist ξ = [ω; v] applied for unit time, as a Transform (parent → moved frame).

@@ -2,6 +2,8 @@
 /// Scalar-templated Eigen aliases used throughout unidyn.
 /// Fixed-size types for 3- and 6-vectors; dynamic types only for whole-system quantities.
 
+#include <type_traits>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -26,6 +28,15 @@
 namespace unidyn {
 
 using Index = Eigen::Index;
+
+namespace detail {
+// A scalar's value as a double for an error message: an AutoDiffScalar's value (recursively), not its derivatives.
+template <typename S>
+double valueAsDouble(const S& x) {
+  if constexpr (std::is_arithmetic_v<S>) return static_cast<double>(x);
+  else return valueAsDouble(x.value());
+}
+}  // namespace detail
 
 template <typename S> using Vector3 = Eigen::Matrix<S, 3, 1>;
 template <typename S> using Vector6 = Eigen::Matrix<S, 6, 1>;
