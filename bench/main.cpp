@@ -1,7 +1,7 @@
 // `unidyn_benchmarks`: the model set (standardModels: Panda, UR5, Kinova fixed; space robots with 1, 2, 4, 8
 // arms, Baxter, Talos reduced and full free-floating), ABA, RNEA and CRBA of unidyn and of Pinocchio twice: on the
 // identical model side by side (the mirror), and loaded by its own URDF parser in a second process
-// (addPinocchioUrdf); then a table of medians and ratios.
+// (addPinocchioUrdf), model by model (timeModelByModel); then a table of medians and ratios.
 // `unidyn_benchmarks --schur`: the Schur-complement set instead (suite.hpp: forming M two ways, forward dynamics
 // three ways, the generalized Jacobians) on the space robots with 1 to 8 arms, Baxter and the Taloses; Pinocchio's
 // side forms M as its user writes it (pinocchio_schur.hpp), on the mirror and loaded by its URDF parser.
@@ -22,12 +22,14 @@
 
 int main(int argc, char** argv) {
   // our one flag, taken out before Google Benchmark sees the rest
-  bool schur = false, closed = false;
+  bool schur = false, closed = false, benchmark_out = false;
   int kept = 1;
   for (int k = 1; k < argc; ++k) {
     if (std::strcmp(argv[k], "--schur") == 0) schur = true;
     else if (std::strcmp(argv[k], "--closed") == 0) closed = true;
     else argv[kept++] = argv[k];
+    if (std::strncmp(argv[k], "--benchmark_out=", 16) == 0 || std::strcmp(argv[k], "--benchmark_out") == 0)
+      benchmark_out = true;
   }
   argc = kept;
   benchmark::Initialize(&argc, argv);
@@ -50,13 +52,22 @@ int main(int argc, char** argv) {
   for (const std::string& m : missing) std::cerr << "unidyn_benchmarks: left out: " << m << "\n";
   Options options;
   if (schur) options.algorithms = schurAlgorithms();
-  registerBenchmarks(models, options);
-
   benchmark::ConsoleReporter console;
-  Collector collector(&console);
-  benchmark::RunSpecifiedBenchmarks(&collector);
-  std::vector<Row> rows = collector.rows(models);
-  for (const std::string& note : addPinocchioUrdf(rows, models, options)) std::cerr << "unidyn_benchmarks: " << note << "\n";
+  std::vector<Row> rows;
+  std::vector<std::string> notes;
+  if (benchmark_out) {
+    // Google Benchmark reopens --benchmark_out's file on every run: one run of every model keeps it whole, and
+    // Pinocchio's URDF-loaded side then follows all of ours
+    std::cerr << "unidyn_benchmarks: --benchmark_out: one run of every model, Pinocchio by its URDF parser after it\n";
+    registerBenchmarks(models, options);
+    Collector collector(&console);
+    benchmark::RunSpecifiedBenchmarks(&collector);
+    rows = collector.rows(models);
+    notes = addPinocchioUrdf(rows, models, options);
+  } else {
+    rows = timeModelByModel(models, options, &console, notes);
+  }
+  for (const std::string& note : notes) std::cerr << "unidyn_benchmarks: " << note << "\n";
 
   std::cout << "\n" << formatTable(rows);
   std::cout << "flags: " << buildFlags() << "; CPU: " << cpuName() << "\n";

@@ -233,6 +233,23 @@ void registerBenchmarks(const std::vector<BenchModel>& models, const Options& op
   }
 }
 
+std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
+                                  benchmark::BenchmarkReporter* display, std::vector<std::string>& notes) {
+  std::vector<Row> rows;
+  for (const BenchModel& model : models) {
+    const std::vector<BenchModel> one{model};
+    registerBenchmarks(one, options);
+    Collector collector(display);
+    benchmark::RunSpecifiedBenchmarks(&collector);
+    benchmark::ClearRegisteredBenchmarks();
+    std::vector<Row> model_rows = collector.rows(one);
+    if (options.pinocchio && options.pinocchio_urdf && pinocchioAvailable() && !model_rows.empty())
+      for (std::string& note : addPinocchioUrdf(model_rows, one, options)) notes.push_back(std::move(note));
+    rows.insert(rows.end(), model_rows.begin(), model_rows.end());
+  }
+  return rows;
+}
+
 std::size_t dataBytes(const Data<double>& data) { return data.bytes(); }
 
 // ---- collecting ------------------------------------------------------------------------------------------------

@@ -214,6 +214,14 @@ std::string pinocchioUrdfProgram();
 /// order, signs and halves) and fills pinocchio_urdf_ns. Returns what it could not time, and why, one line each.
 std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vector<BenchModel>& models,
                                           const Options& options);
+/// Times `models` one at a time (registerBenchmarks, then Google Benchmark's run with its command-line flags), each
+/// model's Pinocchio-by-URDF run (addPinocchioUrdf, when the options ask for it and the build has it) straight after
+/// our timings of it: on a shared machine the two halves of a ratio then see the same minute of load, where one run
+/// after all of ours came minutes later. display: also shown there (null: nothing printed); what could not be
+/// compared goes to notes.
+std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
+                                  benchmark::BenchmarkReporter* display, std::vector<std::string>& notes);
+
 /// The URDF file Pinocchio's parser is to load for `model`, and the base it is to give it ("fixed",
 /// "free-floating"); throws where it has no counterpart (another base mode). Built-in models are written to a
 /// temporary file, removed at exit.

@@ -94,22 +94,9 @@ int runBench(const std::vector<std::string>& args) {
   char name[] = "unidyn bench";
   char* argv[] = {name, nullptr};
   benchmark::Initialize(&argc, argv);
-  // model by model, each one's Pinocchio-by-URDF run straight after its own (rather than all of them after all of
-  // ours): on a shared machine the two halves of a ratio then see the same minute of load
   std::cerr << "unidyn bench: timing " << models.size() << " model(s)...\n";
-  std::vector<bench::Row> rows;
   std::vector<std::string> notes;
-  for (const bench::BenchModel& model : models) {
-    const std::vector<bench::BenchModel> one{model};
-    bench::registerBenchmarks(one, options);
-    bench::Collector collector;
-    benchmark::RunSpecifiedBenchmarks(&collector);
-    benchmark::ClearRegisteredBenchmarks();
-    std::vector<bench::Row> model_rows = collector.rows(one);
-    if (with_pinocchio && options.pinocchio_urdf && !model_rows.empty())
-      for (std::string& note : bench::addPinocchioUrdf(model_rows, one, options)) notes.push_back(std::move(note));
-    rows.insert(rows.end(), model_rows.begin(), model_rows.end());
-  }
+  const std::vector<bench::Row> rows = bench::timeModelByModel(models, options, nullptr, notes);
   if (rows.empty()) throw std::runtime_error("no benchmark produced a result");
   for (const std::string& note : notes) std::cerr << "unidyn bench: " << note << "\n";
 
