@@ -21,9 +21,10 @@ unidyn_test(test_ltdl test_ltdl.cpp)
 unidyn_test(test_reduced test_reduced.cpp)
 unidyn_test(test_cooperative test_cooperative.cpp)
 unidyn_test(test_cooperative_inverse test_cooperative_inverse.cpp)
-# the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics. Not in
-# the sanitizer build (CI time): it instantiates every algorithm twice more (6.6 CPU-minutes at -O2) and 32-wide AD
-# scalars run slowly unoptimised; the same templates run there in double through every other test
+# the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics, the
+# cooperative algorithms. Not in the sanitizer build (CI time): it instantiates every algorithm twice more (about 8
+# CPU-minutes at -O2 and 7 GB, the dearest file of the build) and 32-wide AD scalars run slowly unoptimised; the same
+# templates run there in double through every other test
 if(NOT UNIDYN_SANITIZE)
   unidyn_test(test_scalar test_scalar.cpp)
 endif()
