@@ -81,13 +81,7 @@ inline void sinCosInPlace(S* s, S* c, std::ptrdiff_t n) {
 inline void sinCosInPlace(double* s, double* c, std::ptrdiff_t n) {
   bool in_range = true;
   for (std::ptrdiff_t k = 0; k < n; ++k) in_range &= std::abs(s[k]) <= 1e5;
-  if (!in_range) {
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-      const double x = s[k];
-      sinCos(x, s[k], c[k]);
-    }
-    return;
-  }
+  if (!in_range) return sinCosInPlace<double>(s, c, n);  // the generic loop: sinCos, libm where it must
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const double x = s[k];
     detail::sinCosReduced(x, s[k], c[k]);
