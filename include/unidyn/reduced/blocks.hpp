@@ -161,6 +161,32 @@ template <typename S, typename Q>
 void schurComplement(const Model<S>& model, Data<S>& data, ReducedWorkspace<S>& ws, const Eigen::MatrixBase<Q>& q) {
   detail::positionStage(model, data, ws, q);
   if (ws.has(ReducedStage::Schur)) return;  // formed at this q already
+  if (ws.free_base) {
+    // The passive DoFs are the base's six, an active slot a joint DoF less 6: no partition to look up. M =
+    // −(Map^T Mp^{-1} Map) whole (both triangles at once, Eq. 28), then Ma column by column: DoF k's entries with its
+    // subtree's DoFs below the diagonal and with its ancestors' (the DoF parents) above, each the deeper DoF's F
+    // against the other's Φ, so no entry is mirrored by a strided copy. −4 to −6 % of the call against the general
+    // path below (triangle, Ma through the partition, mirror), 1 to 8 arms, alternated A/B; fusing the two loops
+    // column by column bought nothing.
+    for (Index c = 0; c < ws.na; ++c) negativeGramColumn(ws.Yt, c, ws.M.col(c).data());
+    for (Index c = 0; c < ws.na; ++c) {
+      const Index k = c + 6, end = detail::subtreeDofEnd(model, k);
+      S* m = ws.M.col(c).data();
+      S* ma = ws.Ma.col(c).data();
+      for (Index r = k; r < end; ++r) {
+        const S value = detail::inertiaEntry(data, k, r);
+        ma[r - 6] = value;
+        m[r - 6] += value;
+      }
+      for (Index a = model.dofParent(k); a >= 6; a = model.dofParent(a)) {
+        const S value = detail::inertiaEntry(data, a, k);
+        ma[a - 6] = value;
+        m[a - 6] += value;
+      }
+    }
+    ws.stages |= ReducedStage::Schur;
+    return;
+  }
   const Partition<S>& P = ws.partition;
   const bool passive = ws.np > 0;
   if (passive) negativeGramLower(ws.Yt, ws.M);  // M = −Map^T Mp^{-1} Map, then + Ma: Eq. 28
