@@ -82,21 +82,11 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     Motion<S> Vi;
     if (j.mode_index >= 0 && p >= 0) {
       // Φ = ±e_k: Φ q̇ adds to one entry, and c = Vᵢ × Φ q̇ is a cross product with a unit axis (as rnea)
-      const unsigned e = static_cast<unsigned>(j.mode_index) % 3u, e1 = (e + 1) % 3u, e2 = (e + 2) % 3u;
-      const bool linear = j.mode_index >= 3;
       const S w = j.axis_sign * v[iv];
       Vi = data.X_up[i].apply(data.V[p]);
-      Vi.data[(linear ? 3 : 0) + e] += w;
+      Vi.data[static_cast<unsigned>(j.mode_index) % 6u] += w;
       Motion<S> c = Motion<S>::Zero();
-      if (!linear) {
-        c.data[e1] = w * Vi.data[e2];
-        c.data[e2] = -w * Vi.data[e1];
-        c.data[3 + e1] = w * Vi.data[3 + e2];
-        c.data[3 + e2] = -w * Vi.data[3 + e1];
-      } else {
-        c.data[3 + e1] = w * Vi.data[e2];
-        c.data[3 + e2] = -w * Vi.data[e1];
-      }
+      detail::addCrossUnitAxis(Vi, j.mode_index, w, c);
       data.c[i] = c;
     } else {
       Motion<S> vJ;

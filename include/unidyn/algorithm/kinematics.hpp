@@ -19,13 +19,12 @@ void linkTransforms(const Model<S>& model, Data<S>& data, const Eigen::MatrixBas
   S* s = data.joint_sin.data();
   S* c = data.joint_cos.data();
   for (Index i = 0; i < N; ++i) {
-    const Joint<S>& j = model.joint(i);
-    s[i] = j.type == JointType::Revolute && j.axis_index >= 0 ? S(q[model.qIndex(i)]) : S(0);
+    s[i] = model.joint(i).isAlignedRevolute() ? S(q[model.qIndex(i)]) : S(0);
   }
   sinCosInPlace(s, c, N);
   for (Index i = 0; i < N; ++i) {
     const Joint<S>& j = model.joint(i);
-    if (j.type == JointType::Revolute && j.axis_index >= 0)
+    if (j.isAlignedRevolute())
       alignedRevoluteLinkTransformInto(j, s[i], c[i], model.jointPlacement(i), data.X_up[i]);
     else
       linkTransformInto(j, q.segment(model.qIndex(i), j.nq), model.jointPlacement(i), data.X_up[i]);

@@ -39,26 +39,15 @@ const VectorX<S>& rnea(const Model<S>& model, Data<S>& data, const Eigen::Matrix
     const Index iv = model.vIndex(i);
     const RigidInertia<S>& I = model.inertia(i);
     if (j.mode_index >= 0 && p >= 0) {
-      // Φ = ±e_k (an aligned revolute or prismatic joint): Φ q̇ and Φ q̈ add to one entry, and Vᵢ × Φ q̇ is a cross
-      // product with a unit axis, two products per half (the 6 × 6 forms spend a body's sixth on zeros)
-      // k = 3 · linear + e, e the axis (unsigned: the compiler then sees every index below in range)
-      const unsigned e = static_cast<unsigned>(j.mode_index) % 3u, e1 = (e + 1) % 3u, e2 = (e + 2) % 3u;
-      const bool linear = j.mode_index >= 3;
-      const S w = j.axis_sign * v[iv], a = j.axis_sign * qdd[iv];
+      // Φ = ±e_k (an aligned revolute or prismatic joint, k = mode_index): Φ q̇ and Φ q̈ add to one entry, and
+      // Vᵢ × Φ q̇ is a cross product with a unit axis (the 6 × 6 forms spend a body's sixth on zeros)
+      const unsigned k = static_cast<unsigned>(j.mode_index) % 6u;
+      const S w = j.axis_sign * v[iv];
       Motion<S> Vi = X.apply(data.V[p]);
       Motion<S> Ai = X.apply(data.A_g[p]);
-      Vi.data[(linear ? 3 : 0) + e] += w;
-      Ai.data[(linear ? 3 : 0) + e] += a;
-      // x × e_e = x[e2] e_e1 − x[e1] e_e2
-      if (!linear) {  // [ω; v] × [w e_e; 0] = [ω × w e_e; v × w e_e]
-        Ai.data[e1] += w * Vi.data[e2];
-        Ai.data[e2] -= w * Vi.data[e1];
-        Ai.data[3 + e1] += w * Vi.data[3 + e2];
-        Ai.data[3 + e2] -= w * Vi.data[3 + e1];
-      } else {  // [ω; v] × [0; w e_e] = [0; ω × w e_e]
-        Ai.data[3 + e1] += w * Vi.data[e2];
-        Ai.data[3 + e2] -= w * Vi.data[e1];
-      }
+      Vi.data[k] += w;
+      Ai.data[k] += j.axis_sign * qdd[iv];
+      detail::addCrossUnitAxis(Vi, j.mode_index, w, Ai);
       data.V[i] = Vi;
       data.A_g[i] = Ai;
       data.f[i] = I * Ai + biasForce(I, Vi);

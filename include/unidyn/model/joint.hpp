@@ -55,6 +55,10 @@ struct Joint {
   int mode_index = -1;                    // one-DoF joints with Φ = axis_sign · e_k: k (aligned revolute: the axis,
                                           // aligned prismatic: 3 + the axis), else −1; the recursions' column selection
 
+  /// A revolute joint about ±x, ±y or ±z of its child frame (mode_index 0–2): the link transform's rotation is an
+  /// elementary one, the joint's sin and cos all it needs.
+  bool isAlignedRevolute() const { return static_cast<unsigned>(mode_index) < 3u; }
+
   /// Recomputes axis_index and axis_sign from axis (the builder calls it after normalising the axis).
   void classifyAxis() {
     axis_index = -1;

@@ -108,4 +108,24 @@ inline Force<S> Motion<S>::crossForce(const Force<S>& f) const {
   return Force<S>(Vector3<S>(w.cross(f.angular()) + v.cross(f.linear())), Vector3<S>(w.cross(f.linear())));
 }
 
+namespace detail {
+/// out += V × (w e_k), the cross product with a unit axis: an aligned joint's Φ = ±e_k (k = mode_index: 0–2 an
+/// angular axis, 3–5 a linear one) at the rate w (the sign folded in). Four products for a revolute joint, two for a
+/// prismatic one, where V.cross() spends eighteen on the zeros. RNEA's and ABA's forward passes; in line, as they are.
+template <typename S>
+UNIDYN_INLINE void addCrossUnitAxis(const Motion<S>& V, int mode_index, const S& w, Motion<S>& out) {
+  // x × e_e = x[e2] e_e1 − x[e1] e_e2; unsigned, so that the compiler sees every index in range
+  const unsigned e = static_cast<unsigned>(mode_index) % 3u, e1 = (e + 1) % 3u, e2 = (e + 2) % 3u;
+  if (mode_index < 3) {  // [ω; v] × [w e_e; 0] = [ω × w e_e; v × w e_e]
+    out.data[e1] += w * V.data[e2];
+    out.data[e2] -= w * V.data[e1];
+    out.data[3 + e1] += w * V.data[3 + e2];
+    out.data[3 + e2] -= w * V.data[3 + e1];
+  } else {  // [ω; v] × [0; w e_e] = [0; ω × w e_e]
+    out.data[3 + e1] += w * V.data[e2];
+    out.data[3 + e2] -= w * V.data[e1];
+  }
+}
+}  // namespace detail
+
 }  // namespace unidyn
