@@ -1,6 +1,9 @@
 // The suite's side of Pinocchio loaded by its own URDF parser: finds and runs unidyn_bench_pinocchio_urdf
-// (pinocchio_urdf.cpp), checks that it loaded the robot unidyn times, and puts its medians in the rows.
+// (pinocchio_urdf.cpp), checks that it loaded the robot unidyn times, and puts its medians in the rows. Whatever
+// goes wrong on that side (no reply, a reply that is not the expected JSON, another robot) leaves the rows' column
+// empty and says why in a note: our own timings stand without it.
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -10,6 +13,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -32,26 +36,75 @@ std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
-// The child's stdout; throws with its exit status when it failed without a reply.
-std::string run(const std::string& command) {
+// The child's stdout; throws, naming the program and how it ended, when it failed without a reply.
+std::string run(const std::string& command, const std::string& program) {
   FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe) throw std::runtime_error(std::string("cannot start ") + kProgram);
+  if (!pipe) throw std::runtime_error("cannot start " + program);
   std::string out;
   std::array<char, 4096> buffer;
   size_t n = 0;
   while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), n);
   const int status = ::pclose(pipe);
-  if (out.empty())
-    throw std::runtime_error(std::string(kProgram) + " gave no reply (exit status " + std::to_string(status) + ")");
+  if (out.empty()) {
+    const std::string how = status == -1          ? "no exit status"
+                            : WIFEXITED(status)   ? "exit status " + std::to_string(WEXITSTATUS(status))
+                            : WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                                  : "wait status " + std::to_string(status);
+    throw std::runtime_error(program + " gave no reply (" + how + ")");
+  }
   return out;
 }
 
 bool nearlyEqual(double a, double b, double rel) { return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), 1e-300}); }
 
+// One model's entry of the reply: its medians into the rows of that model, when it is the robot unidyn loaded (nv,
+// and two invariants of the coordinates' order, signs and halves at the neutral q), else a note saying how not.
+void mergeReplyEntry(const nlohmann::json& m, const std::map<std::string, const BenchModel*>& timed,
+                     std::vector<Row>& rows, std::vector<std::string>& notes) {
+  const std::string name = m.at("name").get<std::string>();
+  const auto it = timed.find(name);
+  if (it == timed.end()) return;
+  if (m.contains("error")) {
+    notes.push_back("Pinocchio by its URDF parser, " + name + ": " + m.at("error").get<std::string>());
+    return;
+  }
+  const Model<double>& model = *it->second->model;
+  Data<double> data(model);
+  const VectorX<double> q0 = neutral(model);
+  const double trace = crba(model, data, q0).trace();
+  const double gravity = nonLinearEffects(model, data, q0, VectorX<double>::Zero(model.nv())).norm();
+  std::string mismatch;
+  if (m.at("nv").get<Index>() != model.nv())
+    mismatch = "nv " + std::to_string(m.at("nv").get<Index>()) + " against unidyn's " + std::to_string(model.nv());
+  else if (!nearlyEqual(m.at("trace_M_neutral").get<double>(), trace, 1e-9))
+    mismatch = "tr M(neutral) " + std::to_string(m.at("trace_M_neutral").get<double>()) + " against unidyn's " +
+               std::to_string(trace);
+  else if (!nearlyEqual(m.at("gravity_norm_neutral").get<double>(), gravity, 1e-9))
+    mismatch = "|g(neutral)| " + std::to_string(m.at("gravity_norm_neutral").get<double>()) + " against unidyn's " +
+               std::to_string(gravity);
+  if (!mismatch.empty()) {
+    notes.push_back("Pinocchio by its URDF parser, " + name + ": not the robot unidyn loaded (" + mismatch +
+                    "): not compared");
+    return;
+  }
+  const nlohmann::json& ns = m.at("ns");
+  for (Row& r : rows) {
+    if (r.model != name) continue;
+    for (const char* variant : {"LOCAL", "WORLD", ""}) {
+      const std::string key = r.algorithm + (*variant ? std::string("/") + variant : std::string());
+      if (!ns.contains(key)) continue;
+      const double t = ns.at(key).get<double>();
+      if (r.pinocchio_urdf_ns < 0 || t < r.pinocchio_urdf_ns) r.pinocchio_urdf_ns = t, r.pinocchio_urdf_variant = variant;
+    }
+  }
+}
+
 }  // namespace
 
 std::string pinocchioUrdfProgram() {
   namespace fs = std::filesystem;
+  // a program named by the environment (another build of it; the tests' fabricated replies) comes first
+  if (const char* env = std::getenv("UNIDYN_PINOCCHIO_URDF_PROGRAM"); env && *env) return env;
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec && ::access((self.parent_path() / kProgram).c_str(), X_OK) == 0) return (self.parent_path() / kProgram).string();
@@ -104,47 +157,23 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
   std::cerr << "unidyn bench: timing Pinocchio loaded by its URDF parser (" << kProgram << ")...\n";
   nlohmann::json reply;
   try {
-    reply = nlohmann::json::parse(run(command));
+    reply = nlohmann::json::parse(run(command, program));
+    if (!reply.is_object() || !reply.contains("models") || !reply.at("models").is_array())
+      throw std::runtime_error(program + "'s reply has no \"models\" array");
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(std::string(kProgram) + " replied with something other than JSON: " + e.what());
+    notes.push_back("Pinocchio by its URDF parser: " + program + " replied with something other than JSON (" +
+                    e.what() + "): not compared");
+    return notes;
+  } catch (const std::exception& e) {
+    notes.push_back(std::string("Pinocchio by its URDF parser: ") + e.what() + ": not compared");
+    return notes;
   }
   for (const nlohmann::json& m : reply.at("models")) {
-    const std::string name = m.at("name").get<std::string>();
-    const auto it = timed.find(name);
-    if (it == timed.end()) continue;
-    if (m.contains("error")) {
-      notes.push_back("Pinocchio by its URDF parser, " + name + ": " + m.at("error").get<std::string>());
-      continue;
-    }
-    // the same robot? nv, and two invariants of the coordinates' order, signs and halves at the neutral q
-    const Model<double>& model = *it->second->model;
-    Data<double> data(model);
-    const VectorX<double> q0 = neutral(model);
-    const double trace = crba(model, data, q0).trace();
-    const double gravity = nonLinearEffects(model, data, q0, VectorX<double>::Zero(model.nv())).norm();
-    std::string mismatch;
-    if (m.at("nv").get<Index>() != model.nv())
-      mismatch = "nv " + std::to_string(m.at("nv").get<Index>()) + " against unidyn's " + std::to_string(model.nv());
-    else if (!nearlyEqual(m.at("trace_M_neutral").get<double>(), trace, 1e-9))
-      mismatch = "tr M(neutral) " + std::to_string(m.at("trace_M_neutral").get<double>()) + " against unidyn's " +
-                 std::to_string(trace);
-    else if (!nearlyEqual(m.at("gravity_norm_neutral").get<double>(), gravity, 1e-9))
-      mismatch = "|g(neutral)| " + std::to_string(m.at("gravity_norm_neutral").get<double>()) + " against unidyn's " +
-                 std::to_string(gravity);
-    if (!mismatch.empty()) {
-      notes.push_back("Pinocchio by its URDF parser, " + name + ": not the robot unidyn loaded (" + mismatch +
-                      "): not compared");
-      continue;
-    }
-    const nlohmann::json& ns = m.at("ns");
-    for (Row& r : rows) {
-      if (r.model != name) continue;
-      for (const char* variant : {"LOCAL", "WORLD", ""}) {
-        const std::string key = r.algorithm + (*variant ? std::string("/") + variant : std::string());
-        if (!ns.contains(key)) continue;
-        const double t = ns.at(key).get<double>();
-        if (r.pinocchio_urdf_ns < 0 || t < r.pinocchio_urdf_ns) r.pinocchio_urdf_ns = t, r.pinocchio_urdf_variant = variant;
-      }
+    try {
+      mergeReplyEntry(m, timed, rows, notes);
+    } catch (const nlohmann::json::exception& e) {  // an entry without a field it needs, or of another type
+      notes.push_back("Pinocchio by its URDF parser: an entry of " + program + "'s reply is not what it should be (" +
+                      e.what() + "): not compared");
     }
   }
   return notes;

@@ -134,7 +134,8 @@ if(TARGET unidyn_bench_runner)
     target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_SIM_BENCH=1)  # `unidyn bench --sim` is built
   endif()
   if(TARGET unidyn_bench_pinocchio_urdf)
-    target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_PINOCCHIO_URDF=1)
+    target_compile_definitions(test_bench PRIVATE UNIDYN_TEST_PINOCCHIO_URDF=1
+                                                  UNIDYN_TEST_PINOCCHIO_URDF_PROGRAM="$<TARGET_FILE:unidyn_bench_pinocchio_urdf>")
   endif()
   add_test(NAME bench COMMAND test_bench)
 endif()

@@ -1,6 +1,8 @@
 // `unidyn bench`, the benchmark runner, as a separate process: the JSON it prints (one row per model and
 // algorithm, medians, allocations per call, workspace size, Pinocchio's side when the build has it) and every
 // command-line error. Times are not checked (this machine is shared and noisy); their presence and shape are.
+#include <sys/stat.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -96,6 +98,65 @@ TEST_CASE("unidyn bench --schur --json: the Schur-complement set", "[bench]") {
     CHECK(seen == expected);
   }
 }
+
+#if defined(UNIDYN_TEST_PINOCCHIO_URDF)
+// Pinocchio's side by its URDF parser when it goes wrong, through fabricated replies: a program named by
+// UNIDYN_PINOCCHIO_URDF_PROGRAM stands in for unidyn_bench_pinocchio_urdf. Each failure leaves the row's URDF column
+// empty, says why on stderr, and keeps our own timings (exit status 0); the stand-in that runs the real program
+// (and the one that alters only |g(neutral)| in its reply) shows the override itself is taken.
+TEST_CASE("unidyn bench: Pinocchio's URDF side, a reply that is not the robot or not a reply", "[bench]") {
+  using unidyn_cli_test::TempDir;
+  const TempDir dir;
+  const std::string real = UNIDYN_TEST_PINOCCHIO_URDF_PROGRAM;
+  const auto script = [&](const std::string& name, const std::string& body) {
+    const std::string path = dir.file(name, "#!/bin/sh\n" + body + "\n");
+    REQUIRE(::chmod(path.c_str(), 0755) == 0);
+    return path;
+  };
+  struct Case {
+    std::string program, message;  // message: empty where the URDF column must be filled
+  };
+  const std::string entry = R"({"name": "space_robot_1arm", "nv": )";
+  const std::vector<Case> cases{
+      {script("same.sh", "exec '" + real + "' \"$@\""), ""},
+      {script("nv.sh", "echo '{\"models\": [" + entry + R"(12, "trace_M_neutral": 1, "gravity_norm_neutral": 1, "ns": {"ABA/LOCAL": 10}}]}')"),
+       "space_robot_1arm: not the robot unidyn loaded (nv 12 against unidyn's 13): not compared"},
+      {script("trace.sh", "echo '{\"models\": [" + entry + R"(13, "trace_M_neutral": 1, "gravity_norm_neutral": 1, "ns": {"ABA/LOCAL": 10}}]}')"),
+       "space_robot_1arm: not the robot unidyn loaded (tr M(neutral) 1.000000 against unidyn's "},
+      {script("gravity.sh", "'" + real + "' \"$@\" | sed 's/\"gravity_norm_neutral\":[^,}]*/\"gravity_norm_neutral\":1.5/'"),
+       "space_robot_1arm: not the robot unidyn loaded (|g(neutral)| 1.500000 against unidyn's "},
+      {script("error.sh", "echo '{\"models\": [{\"name\": \"space_robot_1arm\", \"error\": \"no such link\"}]}'; exit 1"),
+       "Pinocchio by its URDF parser, space_robot_1arm: no such link"},
+      {script("field.sh", "echo '{\"models\": [{\"name\": \"space_robot_1arm\", \"nv\": \"thirteen\"}]}'"),
+       "reply is not what it should be"},
+      {script("text.sh", "echo 'Segmentation fault'"), "replied with something other than JSON"},
+      {script("object.sh", "echo '{\"pinocchio\": \"4.1.0\"}'"), "reply has no \"models\" array: not compared"},
+      {script("silent.sh", "exit 3"), "gave no reply (exit status 3): not compared"},
+      {dir.path() + "/missing", "missing gave no reply (exit status 127): not compared"},
+  };
+  const std::vector<std::string> args{"bench",       "space1", "--algorithms", "aba", "--min-time", "0.01",
+                                      "--repetitions", "1",    "--states",     "3",   "--json"};
+  for (const Case& c : cases) {
+    REQUIRE(::setenv("UNIDYN_PINOCCHIO_URDF_PROGRAM", c.program.c_str(), 1) == 0);
+    const Run r = runCli(args);
+    INFO(c.program << "\n" << show(args, r));
+    REQUIRE(r.status == 0);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    REQUIRE(j["results"].size() == 1);
+    const nlohmann::json& row = j["results"][0];
+    CHECK(row["unidyn_ns"].get<double>() > 0);
+    if (c.message.empty()) {
+      CHECK(row["pinocchio_urdf_ns"].get<double>() > 0);
+      CHECK_THAT(r.err, !Contains("not compared"));
+    } else {
+      CHECK(row["pinocchio_urdf_ns"].is_null());
+      CHECK(row["urdf_ratio"].is_null());
+      CHECK_THAT(r.err, Contains(c.message));
+    }
+  }
+  ::unsetenv("UNIDYN_PINOCCHIO_URDF_PROGRAM");
+}
+#endif
 
 TEST_CASE("unidyn bench: the table, --no-pinocchio, --base", "[bench]") {
   const Run r = runCli({"bench", "space2", "--base", "fixed", "--algorithms", "rnea", "--no-pinocchio", "--min-time",
