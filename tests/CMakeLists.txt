@@ -21,12 +21,14 @@ unidyn_test(test_ltdl test_ltdl.cpp)
 unidyn_test(test_reduced test_reduced.cpp)
 unidyn_test(test_cooperative test_cooperative.cpp)
 unidyn_test(test_cooperative_inverse test_cooperative_inverse.cpp)
-# the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics, the
-# cooperative algorithms. Not in the sanitizer build (CI time): it instantiates every algorithm twice more (about 8
-# CPU-minutes at -O2 and 7 GB, the dearest file of the build) and 32-wide AD scalars run slowly unoptimised; the same
+# the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics
+# (test_scalar); the cooperative algorithms in the same scalars (test_scalar_cooperative), apart so that the build's
+# two dearest files (about 4 CPU-minutes and 4 GB each at -O2) compile in parallel. Not in the sanitizer build (CI
+# time): they instantiate every algorithm twice more and 32-wide AD scalars run slowly unoptimised; the same
 # templates run there in double through every other test
 if(NOT UNIDYN_SANITIZE)
   unidyn_test(test_scalar test_scalar.cpp)
+  unidyn_test(test_scalar_cooperative test_scalar_cooperative.cpp)
 endif()
 # counts every global operator new: its own executable, no Catch2 main shared with others
 unidyn_test(test_allocation test_allocation.cpp)
