@@ -161,6 +161,10 @@ void registerPinocchio(const BenchModel& bm, const States& states, Algorithm a, 
       break;
     case Algorithm::SchurExplicit:
       break;  // unidyn's reference path; Pinocchio has no counterpart
+    case Algorithm::AbaBatch:
+    case Algorithm::RneaBatch:
+    case Algorithm::CrbaBatch:
+      break;  // unidyn's batch API, against its own single-state rows (Pinocchio has no batch of states)
   }
 }
 

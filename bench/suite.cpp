@@ -17,6 +17,7 @@
 #include "unidyn/algorithm/aba.hpp"
 #include "unidyn/algorithm/crba.hpp"
 #include "unidyn/algorithm/ltdl.hpp"
+#include "unidyn/algorithm/batch.hpp"
 #include "unidyn/algorithm/reduced.hpp"
 #include "unidyn/algorithm/rnea.hpp"
 #include "unidyn/model/configuration.hpp"
@@ -27,7 +28,8 @@ namespace unidyn::bench {
 const std::vector<Algorithm>& allAlgorithms() {
   static const std::vector<Algorithm> all{Algorithm::ABA,           Algorithm::RNEA,      Algorithm::CRBA,
                                           Algorithm::Schur,         Algorithm::SchurExplicit, Algorithm::FdReduced,
-                                          Algorithm::FdCrba,        Algorithm::GenJacobian};
+                                          Algorithm::FdCrba,        Algorithm::GenJacobian,   Algorithm::AbaBatch,
+                                          Algorithm::RneaBatch,     Algorithm::CrbaBatch};
   return all;
 }
 const std::vector<Algorithm>& standardAlgorithms() {
@@ -38,6 +40,11 @@ const std::vector<Algorithm>& schurAlgorithms() {
   static const std::vector<Algorithm> schur{Algorithm::Schur,  Algorithm::SchurExplicit, Algorithm::FdReduced,
                                             Algorithm::FdCrba, Algorithm::ABA,           Algorithm::GenJacobian};
   return schur;
+}
+const std::vector<Algorithm>& batchAlgorithms() {
+  static const std::vector<Algorithm> batch{Algorithm::ABA,  Algorithm::AbaBatch,  Algorithm::RNEA,
+                                            Algorithm::RneaBatch, Algorithm::CRBA, Algorithm::CrbaBatch};
+  return batch;
 }
 
 const char* toString(Algorithm a) {
@@ -50,6 +57,9 @@ const char* toString(Algorithm a) {
     case Algorithm::FdReduced: return "FD_REDUCED";
     case Algorithm::FdCrba: return "FD_CRBA";
     case Algorithm::GenJacobian: return "GJAC";
+    case Algorithm::AbaBatch: return "ABA_BATCH";
+    case Algorithm::RneaBatch: return "RNEA_BATCH";
+    case Algorithm::CrbaBatch: return "CRBA_BATCH";
   }
   return "?";
 }
@@ -212,6 +222,32 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
         st.counters["frames"] = static_cast<double>(ws->m);
         break;
       }
+      case Algorithm::AbaBatch:
+      case Algorithm::RneaBatch:
+      case Algorithm::CrbaBatch: {
+        // the states as columns, a call per group of four (one Packet4): the time per call over four is per state
+        const Index n = static_cast<Index>(s.q.size()), lanes = Packet4::kLanes;
+        const Index groups = (n + lanes - 1) / lanes;
+        MatrixX<double> Q(m.nq(), n), V(m.nv(), n), U(m.nv(), n), out(m.nv(), lanes);
+        for (Index k = 0; k < n; ++k) {
+          Q.col(k) = s.q[static_cast<size_t>(k)];
+          V.col(k) = s.v[static_cast<size_t>(k)];
+          U.col(k) = a == Algorithm::AbaBatch ? s.tau[static_cast<size_t>(k)] : s.qdd[static_cast<size_t>(k)];
+        }
+        BatchWorkspace ws(m);
+        std::vector<MatrixX<double>> M(static_cast<size_t>(lanes), MatrixX<double>(m.nv(), m.nv()));
+        timeLoop(st, static_cast<size_t>(groups), m.nv(), [&](size_t g) {
+          const Index c0 = static_cast<Index>(g) * lanes, w = std::min(lanes, n - c0);
+          if (w < lanes) out.resize(m.nv(), w), M.resize(static_cast<size_t>(w));  // a last, shorter group
+          if (a == Algorithm::AbaBatch) abaBatch(ws, Q.middleCols(c0, w), V.middleCols(c0, w), U.middleCols(c0, w), out);
+          else if (a == Algorithm::RneaBatch) rneaBatch(ws, Q.middleCols(c0, w), V.middleCols(c0, w), U.middleCols(c0, w), out);
+          else crbaBatch(ws, Q.middleCols(c0, w), M);
+          benchmark::DoNotOptimize(out.data());
+          benchmark::DoNotOptimize(M.data());
+        });
+        st.counters["states_per_call"] = static_cast<double>(lanes);
+        break;
+      }
     }
     st.counters["data_bytes"] = static_cast<double>(data.bytes());
   });
@@ -263,6 +299,8 @@ void Collector::ReportRuns(const std::vector<Run>& runs) {
     Sample& s = samples_[r.run_name.function_name];
     s.median = isMedian(r);
     s.ns = r.GetAdjustedCPUTime();  // ns (configure() sets the unit); CPU time: preemption by other jobs left out
+    const auto per = r.counters.find("states_per_call");  // a batch call: its time per state
+    if (per != r.counters.end() && per->second.value > 0) s.ns /= per->second.value;
     const auto it = r.counters.find("allocs");
     s.allocs = it == r.counters.end() ? -1.0 : it->second.value;
   }

@@ -60,12 +60,15 @@ std::vector<BenchModel> schurModels(std::vector<std::string>* missing = nullptr)
 ///                   [Pinocchio: CRBA, nonlinear effects and its tree-sparse Cholesky, cholesky::decompose/solve]
 ///   GJAC            the generalized Jacobians of every end-effector, J = Jq − Jb JD (Eq. 41; generalizedJacobians)
 ///                   [Pinocchio: computeJointJacobians, the target's yardstick: J within 2× of its time]
-enum class Algorithm { ABA, RNEA, CRBA, Schur, SchurExplicit, FdReduced, FdCrba, GenJacobian };
+// *Batch: the batch API (algorithm/batch.hpp), four states a call in the lanes of a Packet4; timed per state
+enum class Algorithm { ABA, RNEA, CRBA, Schur, SchurExplicit, FdReduced, FdCrba, GenJacobian, AbaBatch, RneaBatch, CrbaBatch };
 const std::vector<Algorithm>& allAlgorithms();
 const std::vector<Algorithm>& standardAlgorithms();  // ABA, RNEA, CRBA
 const std::vector<Algorithm>& schurAlgorithms();     // SCHUR, SCHUR_EXPLICIT, FD_REDUCED, FD_CRBA, ABA, GJAC
+const std::vector<Algorithm>& batchAlgorithms();     // ABA, ABA_BATCH, RNEA, RNEA_BATCH, CRBA, CRBA_BATCH
 const char* toString(Algorithm a);                   // "ABA", …, "SCHUR_EXPLICIT", …
-/// "aba", "rnea", "crba", "schur", "schur_explicit", "fd_reduced", "fd_crba", "gjac" (any case); throws otherwise
+/// "aba", "rnea", "crba", "schur", "schur_explicit", "fd_reduced", "fd_crba", "gjac", "aba_batch", "rnea_batch",
+/// "crba_batch" (any case); throws otherwise
 Algorithm parseAlgorithm(const std::string& name);
 std::string algorithmNames();  // that list, for messages
 

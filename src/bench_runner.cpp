@@ -30,6 +30,7 @@ int runBench(const std::vector<std::string>& args) {
   const ParsedArgs p = parseArgs(args, {{"--base", true},
                                         {"--algorithms", true},
                                         {"--schur"},
+                                        {"--batch"},
                                         {"--no-pinocchio"},
                                         {"--min-time", true},
                                         {"--repetitions", true},
@@ -39,9 +40,12 @@ int runBench(const std::vector<std::string>& args) {
   bench::Options options;
   options.min_time = 0.1;
   options.repetitions = 3;
-  const bool schur = p.has("--schur");
+  const bool schur = p.has("--schur"), batch = p.has("--batch");
   if (schur && p.value("--algorithms")) throw UsageError("--schur and --algorithms: give one of them");
+  if (batch && p.value("--algorithms")) throw UsageError("--batch and --algorithms: give one of them");
+  if (batch && schur) throw UsageError("--batch and --schur: give one of them");
   if (schur) options.algorithms = bench::schurAlgorithms();
+  if (batch) options.algorithms = bench::batchAlgorithms();
   if (const auto a = p.value("--algorithms")) {
     options.algorithms.clear();
     std::stringstream ss(*a);

@@ -5,7 +5,7 @@
 namespace unidyn::cli {
 
 inline constexpr char kBenchUsage[] =
-    "usage: unidyn bench [MODEL ...] [--base MODE] [--algorithms LIST | --schur] [--no-pinocchio]\n"
+    "usage: unidyn bench [MODEL ...] [--base MODE] [--algorithms LIST | --schur | --batch] [--no-pinocchio]\n"
     "                    [--min-time SECONDS] [--repetitions N] [--states N] [--json]\n"
     "       unidyn bench --sim [SCENARIO.json | --scenario NAME] [--rtol LIST] [--atol LIST]\n"
     "                    [--min-time SECONDS] [--repetitions N] [--json]\n"
@@ -47,7 +47,11 @@ inline constexpr char kBenchUsage[] =
     "                                         [Pinocchio: CRBA, nonlinear effects, its sparse Cholesky]\n"
     "                         gjac            the generalized Jacobians J = Jq - Jb JD of every end-effector\n"
     "                                         [Pinocchio: computeJointJacobians]\n"
+    "                         aba_batch, rnea_batch, crba_batch\n"
+    "                                         the batch API (abaBatch, ...): four states a call in the lanes of\n"
+    "                                         a Packet4; time per state, against the single-state rows\n"
     "  --schur              the Schur-complement set: schur, schur_explicit, fd_reduced, fd_crba, aba, gjac\n"
+    "  --batch              many states per call: aba, aba_batch, rnea, rnea_batch, crba, crba_batch\n"
     "  --no-pinocchio       time unidyn only\n"
     "  --min-time SECONDS   minimum time per repetition (default 0.1)\n"
     "  --repetitions N      repetitions; the table reports their median (default 3)\n"

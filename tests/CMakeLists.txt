@@ -21,6 +21,8 @@ unidyn_test(test_ltdl test_ltdl.cpp)
 unidyn_test(test_reduced test_reduced.cpp)
 unidyn_test(test_cooperative test_cooperative.cpp)
 unidyn_test(test_cooperative_inverse test_cooperative_inverse.cpp)
+# many states per call (algorithm/batch.hpp): the Packet4 scalar through ABA, RNEA and CRBA
+unidyn_test(test_batch test_batch.cpp)
 # the scalar template: long double, AutoDiffScalar, Model::cast, the AD derivatives of the forward dynamics
 # (test_scalar); the cooperative algorithms in the same scalars (test_scalar_cooperative), apart so that the build's
 # two dearest files (about 4 CPU-minutes and 4 GB each at -O2) compile in parallel. Not in the sanitizer build (CI

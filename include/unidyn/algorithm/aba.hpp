@@ -54,6 +54,40 @@ void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
     }
 }
 
+// out's leading d × d block = A's leading d × d block inverted (symmetric positive definite, d ≤ 6): A = L D Lᵀ and
+// A^{-1} = Zᵀ D^{-1} Z, Z = L^{-1}, as spdInverse6 with the size a variable (a spherical or planar joint's D). No
+// branch on a value, so a Packet4 of four states runs it as it is (Eigen's LLT tests its pivots).
+template <typename S>
+void spdInverse(const Matrix6<S>& A, int d, Matrix6<S>& out) {
+  S L[6][6], Dr[6], Dg[6];
+  for (int j = 0; j < d; ++j) {
+    S dj = A(j, j);
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * Dg[k];
+    Dg[j] = dj;
+    Dr[j] = S(1) / dj;
+    for (int i = j + 1; i < d; ++i) {
+      S lij = A(i, j);
+      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * Dg[k];
+      L[i][j] = lij * Dr[j];
+    }
+  }
+  S Z[6][6];
+  for (int c = 0; c < d; ++c) {
+    Z[c][c] = S(1);
+    for (int i = c + 1; i < d; ++i) {
+      S z = -L[i][c];
+      for (int k = c + 1; k < i; ++k) z -= L[i][k] * Z[k][c];
+      Z[i][c] = z;
+    }
+  }
+  for (int c = 0; c < d; ++c)
+    for (int i = 0; i <= c; ++i) {
+      S x = S(0);
+      for (int k = c; k < d; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
+      out(i, c) = out(c, i) = x;
+    }
+}
+
 // pa += Ia c + extra, written by three-wide halves (as the transforms that read pa next)
 template <typename S>
 void addArticulatedBias(const Matrix6<S>& Ia, const Motion<S>& c, const Vector6<S>& extra, Force<S>& pa) {
@@ -176,8 +210,9 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
     } else if (d > 0) {
       const auto Phi = j.Phi.leftCols(d);
       data.U[i].leftCols(d) = IA * Phi;
-      const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D = Phi.transpose() * data.U[i].leftCols(d);
-      data.Dinv[i].topLeftCorner(d, d) = D.llt().solve(Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Identity(d, d));
+      Matrix6<S> D;
+      D.topLeftCorner(d, d).noalias() = Phi.transpose() * data.U[i].leftCols(d);
+      detail::spdInverse(D, d, data.Dinv[i]);
       jointProject(j, data.pA[i].data, data.u[i].head(d));
       data.u[i].head(d) = tau.segment(model.vIndex(i), d) - data.u[i].head(d);
       if (!passes_on) continue;
