@@ -42,8 +42,8 @@ const std::vector<Algorithm>& schurAlgorithms() {
   return schur;
 }
 const std::vector<Algorithm>& batchAlgorithms() {
-  static const std::vector<Algorithm> batch{Algorithm::ABA,  Algorithm::AbaBatch,  Algorithm::RNEA,
-                                            Algorithm::RneaBatch, Algorithm::CRBA, Algorithm::CrbaBatch};
+  static const std::vector<Algorithm> batch{Algorithm::ABA,      Algorithm::RNEA,      Algorithm::CRBA,
+                                            Algorithm::AbaBatch, Algorithm::RneaBatch, Algorithm::CrbaBatch};
   return batch;
 }
 
@@ -228,17 +228,23 @@ void registerUnidyn(const BenchModel& bm, const std::shared_ptr<const States>& s
         // the states as columns, a call per group of four (one Packet4): the time per call over four is per state
         const Index n = static_cast<Index>(s.q.size()), lanes = Packet4::kLanes;
         const Index groups = (n + lanes - 1) / lanes;
-        MatrixX<double> Q(m.nq(), n), V(m.nv(), n), U(m.nv(), n), out(m.nv(), lanes);
+        MatrixX<double> Q(m.nq(), n), V(m.nv(), n), U(m.nv(), n);
         for (Index k = 0; k < n; ++k) {
           Q.col(k) = s.q[static_cast<size_t>(k)];
           V.col(k) = s.v[static_cast<size_t>(k)];
           U.col(k) = a == Algorithm::AbaBatch ? s.tau[static_cast<size_t>(k)] : s.qdd[static_cast<size_t>(k)];
         }
         BatchWorkspace ws(m);
-        std::vector<MatrixX<double>> M(static_cast<size_t>(lanes), MatrixX<double>(m.nv(), m.nv()));
+        // outputs sized once: one set for the full groups, one for a last, shorter group (resizing one set between
+        // the two would allocate)
+        const Index last = n - (groups - 1) * lanes;
+        MatrixX<double> out_full(m.nv(), lanes), out_last(m.nv(), last);
+        std::vector<MatrixX<double>> M_full(static_cast<size_t>(lanes), MatrixX<double>(m.nv(), m.nv())),
+            M_last(static_cast<size_t>(last), MatrixX<double>(m.nv(), m.nv()));
         timeLoop(st, static_cast<size_t>(groups), m.nv(), [&](size_t g) {
           const Index c0 = static_cast<Index>(g) * lanes, w = std::min(lanes, n - c0);
-          if (w < lanes) out.resize(m.nv(), w), M.resize(static_cast<size_t>(w));  // a last, shorter group
+          MatrixX<double>& out = w == lanes ? out_full : out_last;
+          std::vector<MatrixX<double>>& M = w == lanes ? M_full : M_last;
           if (a == Algorithm::AbaBatch) abaBatch(ws, Q.middleCols(c0, w), V.middleCols(c0, w), U.middleCols(c0, w), out);
           else if (a == Algorithm::RneaBatch) rneaBatch(ws, Q.middleCols(c0, w), V.middleCols(c0, w), U.middleCols(c0, w), out);
           else crbaBatch(ws, Q.middleCols(c0, w), M);

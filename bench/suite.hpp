@@ -65,7 +65,7 @@ enum class Algorithm { ABA, RNEA, CRBA, Schur, SchurExplicit, FdReduced, FdCrba,
 const std::vector<Algorithm>& allAlgorithms();
 const std::vector<Algorithm>& standardAlgorithms();  // ABA, RNEA, CRBA
 const std::vector<Algorithm>& schurAlgorithms();     // SCHUR, SCHUR_EXPLICIT, FD_REDUCED, FD_CRBA, ABA, GJAC
-const std::vector<Algorithm>& batchAlgorithms();     // ABA, ABA_BATCH, RNEA, RNEA_BATCH, CRBA, CRBA_BATCH
+const std::vector<Algorithm>& batchAlgorithms();     // ABA, RNEA, CRBA and their *_BATCH
 const char* toString(Algorithm a);                   // "ABA", …, "SCHUR_EXPLICIT", …
 /// "aba", "rnea", "crba", "schur", "schur_explicit", "fd_reduced", "fd_crba", "gjac", "aba_batch", "rnea_batch",
 /// "crba_batch" (any case); throws otherwise

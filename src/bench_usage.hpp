@@ -51,7 +51,7 @@ inline constexpr char kBenchUsage[] =
     "                                         the batch API (abaBatch, ...): four states a call in the lanes of\n"
     "                                         a Packet4; time per state, against the single-state rows\n"
     "  --schur              the Schur-complement set: schur, schur_explicit, fd_reduced, fd_crba, aba, gjac\n"
-    "  --batch              many states per call: aba, aba_batch, rnea, rnea_batch, crba, crba_batch\n"
+    "  --batch              many states per call: aba, rnea, crba, aba_batch, rnea_batch, crba_batch\n"
     "  --no-pinocchio       time unidyn only\n"
     "  --min-time SECONDS   minimum time per repetition (default 0.1)\n"
     "  --repetitions N      repetitions; the table reports their median (default 3)\n"

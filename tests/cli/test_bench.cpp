@@ -158,6 +158,24 @@ TEST_CASE("unidyn bench: Pinocchio's URDF side, a reply that is not the robot or
 }
 #endif
 
+TEST_CASE("unidyn bench --batch --json: the batch API per state beside the single-state rows", "[bench]") {
+  const nlohmann::json j = benchJson({"bench", "space1", "space2", "--batch", "--min-time", "0.01", "--repetitions", "1",
+                                      "--states", "6", "--json"});
+  // rows in the suite's order of algorithms; 6 states: a full group of four and a last one of two
+  const std::vector<std::string> algorithms{"ABA", "RNEA", "CRBA", "ABA_BATCH", "RNEA_BATCH", "CRBA_BATCH"};
+  REQUIRE(j["results"].size() == 2 * algorithms.size());
+  for (size_t k = 0; k < j["results"].size(); ++k) {
+    const nlohmann::json& row = j["results"][k];
+    INFO(row.dump());
+    CHECK(row["algorithm"] == algorithms[k % algorithms.size()]);
+    CHECK(row["model"] == (k < algorithms.size() ? "space_robot_1arm" : "space_robot_2arms"));
+    CHECK(row["unidyn_ns"].get<double>() > 0);
+    const bool batch = row["algorithm"].get<std::string>().find("_BATCH") != std::string::npos;
+    if (batch) CHECK(row["pinocchio_ns"].is_null());  // no Pinocchio counterpart: against our own rows
+    if (!row["unidyn_allocs_per_call"].is_null()) CHECK(row["unidyn_allocs_per_call"].get<double>() == 0.0);
+  }
+}
+
 TEST_CASE("unidyn bench: the table, --no-pinocchio, --base", "[bench]") {
   const Run r = runCli({"bench", "space2", "--base", "fixed", "--algorithms", "rnea", "--no-pinocchio", "--min-time",
                         "0.01", "--repetitions", "1", "--states", "3"});
@@ -178,6 +196,8 @@ TEST_CASE("unidyn bench: command-line errors", "[bench]") {
       {{"bench", "--algorithms", "aba,fft"}, 2, "unknown algorithm 'fft'"},
       {{"bench", "--algorithms", "fft"}, 2, "expected one of aba, rnea, crba, schur, schur_explicit, fd_reduced"},
       {{"bench", "--schur", "--algorithms", "aba"}, 2, "--schur and --algorithms: give one of them"},
+      {{"bench", "--batch", "--algorithms", "aba"}, 2, "--batch and --algorithms: give one of them"},
+      {{"bench", "--batch", "--schur"}, 2, "--batch and --schur: give one of them"},
       {{"bench", "--algorithms", ","}, 2, "empty name in ','"},
       {{"bench", "--algorithms", ""}, 2, "empty name in ''"},
       {{"bench", "--min-time", "0"}, 2, "bad --min-time value '0'"},

@@ -9,34 +9,36 @@
 namespace unidyn {
 
 namespace detail {
-// out = A^{-1} for a symmetric positive definite 6 × 6 A (a free joint's D = Iᴬ): A = L D Lᵀ in plain loops with
-// six divisions, then A^{-1} = Zᵀ D^{-1} Z with Z = L^{-1}, one triangle computed. Eigen's LLT solve against the
-// identity goes through its general triangular-solve kernels; a division per entry (as this did before) cost a
-// free-floating robot with one arm a quarter of its ABA, and so did the loops GCC left rolled (their bounds vary).
-template <typename S>
-void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
-  S L[6][6], D[6], Dr[6];
+// out's leading D × D block = the inverse of A's (symmetric positive definite, D ≤ 6): A = L Δ Lᵀ in plain loops
+// with D divisions, then A^{-1} = Zᵀ Δ^{-1} Z with Z = L^{-1}, one triangle computed. D a template argument, so every
+// loop has a constant bound and unrolls: Eigen's LLT solve against the identity goes through its general
+// triangular-solve kernels, and a division per entry (as this did before) cost a free-floating robot with one arm a
+// quarter of its ABA, as did the loops GCC left rolled (their bounds varied). No branch on a value, so a Packet4 of
+// four states runs it as it is (Eigen's LLT tests its pivots).
+template <int D, typename S>
+void spdInverse(const Matrix6<S>& A, Matrix6<S>& out) {
+  S L[6][6], Dg[6], Dr[6];
   UNIDYN_UNROLL
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < D; ++j) {
     S dj = A(j, j);
     UNIDYN_UNROLL
-    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * D[k];
-    D[j] = dj;
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * Dg[k];
+    Dg[j] = dj;
     Dr[j] = S(1) / dj;
     UNIDYN_UNROLL
-    for (int i = j + 1; i < 6; ++i) {
+    for (int i = j + 1; i < D; ++i) {
       S lij = A(i, j);
       UNIDYN_UNROLL
-      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * D[k];
+      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * Dg[k];
       L[i][j] = lij * Dr[j];
     }
   }
   S Z[6][6];  // unit lower triangular: Z[i][c] = −Σ_{c ≤ k < i} L[i][k] Z[k][c]
   UNIDYN_UNROLL
-  for (int c = 0; c < 6; ++c) {
+  for (int c = 0; c < D; ++c) {
     Z[c][c] = S(1);
     UNIDYN_UNROLL
-    for (int i = c + 1; i < 6; ++i) {
+    for (int i = c + 1; i < D; ++i) {
       S z = -L[i][c];
       UNIDYN_UNROLL
       for (int k = c + 1; k < i; ++k) z -= L[i][k] * Z[k][c];
@@ -44,48 +46,27 @@ void spdInverse6(const Matrix6<S>& A, Matrix6<S>& out) {
     }
   }
   UNIDYN_UNROLL
-  for (int c = 0; c < 6; ++c)
+  for (int c = 0; c < D; ++c)
     UNIDYN_UNROLL
     for (int i = 0; i <= c; ++i) {
       S x = S(0);
       UNIDYN_UNROLL
-      for (int k = c; k < 6; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
+      for (int k = c; k < D; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
       out(i, c) = out(c, i) = x;
     }
 }
 
-// out's leading d × d block = A's leading d × d block inverted (symmetric positive definite, d ≤ 6): A = L D Lᵀ and
-// A^{-1} = Zᵀ D^{-1} Z, Z = L^{-1}, as spdInverse6 with the size a variable (a spherical or planar joint's D). No
-// branch on a value, so a Packet4 of four states runs it as it is (Eigen's LLT tests its pivots).
+// The same for a size known at run time (a spherical, planar or general joint's d = 2 … 6).
 template <typename S>
 void spdInverse(const Matrix6<S>& A, int d, Matrix6<S>& out) {
-  S L[6][6], Dr[6], Dg[6];
-  for (int j = 0; j < d; ++j) {
-    S dj = A(j, j);
-    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * Dg[k];
-    Dg[j] = dj;
-    Dr[j] = S(1) / dj;
-    for (int i = j + 1; i < d; ++i) {
-      S lij = A(i, j);
-      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * Dg[k];
-      L[i][j] = lij * Dr[j];
-    }
+  switch (d) {
+    case 1: return spdInverse<1>(A, out);
+    case 2: return spdInverse<2>(A, out);
+    case 3: return spdInverse<3>(A, out);
+    case 4: return spdInverse<4>(A, out);
+    case 5: return spdInverse<5>(A, out);
+    default: return spdInverse<6>(A, out);
   }
-  S Z[6][6];
-  for (int c = 0; c < d; ++c) {
-    Z[c][c] = S(1);
-    for (int i = c + 1; i < d; ++i) {
-      S z = -L[i][c];
-      for (int k = c + 1; k < i; ++k) z -= L[i][k] * Z[k][c];
-      Z[i][c] = z;
-    }
-  }
-  for (int c = 0; c < d; ++c)
-    for (int i = 0; i <= c; ++i) {
-      S x = S(0);
-      for (int k = c; k < d; ++k) x += Z[k][i] * Dr[k] * Z[k][c];
-      out(i, c) = out(c, i) = x;
-    }
 }
 
 // pa += Ia c + extra, written by three-wide halves (as the transforms that read pa next)
@@ -202,7 +183,7 @@ const VectorX<S>& aba(const Model<S>& model, Data<S>& data, const Eigen::MatrixB
       // = 0, exactly) and pᵃ = pᴬ + U D⁻¹ u = τ: the parent feels the joint's own force
       const Index iv = model.vIndex(i);
       data.U[i] = IA;
-      detail::spdInverse6(IA, data.Dinv[i]);
+      detail::spdInverse<6>(IA, data.Dinv[i]);
       data.u[i] = tau.template segment<6>(iv) - data.pA[i].data;
       if (!passes_on) continue;
       data.pA[p] += data.X_up[i].applyTranspose(Force<S>(Vector6<S>(tau.template segment<6>(iv))));

@@ -9,6 +9,7 @@
 /// single-state algorithms' to rounding (the lanes run the same operations; the compiler may contract a product and
 /// a sum differently in the two), checked in tests/test_batch.cpp.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -67,34 +68,38 @@ Index checkBatch(const char* who, const char* third, const BatchWorkspace& ws, c
 }
 }  // namespace detail
 
+namespace detail {
+// A vector-valued algorithm (ABA, RNEA) over the columns: group by group, packed, run, unpacked into Out (nv × n).
+template <typename Q, typename V, typename U, typename Run>
+const MatrixX<double>& vectorBatch(const char* who, const char* third, BatchWorkspace& ws, const Eigen::MatrixBase<Q>& Qs,
+                                   const Eigen::MatrixBase<V>& Vs, const Eigen::MatrixBase<U>& Us, MatrixX<double>& Out,
+                                   Run run) {
+  const Index n = checkBatch(who, third, ws, Qs, &Vs, &Us);
+  if (Out.rows() != ws.model.nv() || Out.cols() != n) Out.resize(ws.model.nv(), n);
+  for (Index c0 = 0; c0 < n; c0 += Packet4::kLanes) {
+    packLanes(Qs, c0, ws.q);
+    packLanes(Vs, c0, ws.v);
+    packLanes(Us, c0, ws.u);
+    unpackLanes(run(), c0, Out);
+  }
+  return Out;
+}
+}  // namespace detail
+
 /// q̈ of every state (column) by ABA, into Qdd (nv × n): Q nq × n, V and T nv × n.
 template <typename Q, typename V, typename T>
 const MatrixX<double>& abaBatch(BatchWorkspace& ws, const Eigen::MatrixBase<Q>& Qs, const Eigen::MatrixBase<V>& Vs,
                                 const Eigen::MatrixBase<T>& Ts, MatrixX<double>& Qdd) {
-  const Index n = detail::checkBatch("abaBatch", "T", ws, Qs, &Vs, &Ts);
-  if (Qdd.rows() != ws.model.nv() || Qdd.cols() != n) Qdd.resize(ws.model.nv(), n);
-  for (Index c0 = 0; c0 < n; c0 += Packet4::kLanes) {
-    detail::packLanes(Qs, c0, ws.q);
-    detail::packLanes(Vs, c0, ws.v);
-    detail::packLanes(Ts, c0, ws.u);
-    detail::unpackLanes(aba(ws.model, ws.data, ws.q, ws.v, ws.u), c0, Qdd);
-  }
-  return Qdd;
+  return detail::vectorBatch("abaBatch", "T", ws, Qs, Vs, Ts, Qdd,
+                             [&ws]() -> const VectorX<Packet4>& { return aba(ws.model, ws.data, ws.q, ws.v, ws.u); });
 }
 
 /// τ of every state (column) by RNEA, into Tau (nv × n): Q nq × n, V and Qdd nv × n.
 template <typename Q, typename V, typename A>
 const MatrixX<double>& rneaBatch(BatchWorkspace& ws, const Eigen::MatrixBase<Q>& Qs, const Eigen::MatrixBase<V>& Vs,
                                  const Eigen::MatrixBase<A>& As, MatrixX<double>& Tau) {
-  const Index n = detail::checkBatch("rneaBatch", "Qdd", ws, Qs, &Vs, &As);
-  if (Tau.rows() != ws.model.nv() || Tau.cols() != n) Tau.resize(ws.model.nv(), n);
-  for (Index c0 = 0; c0 < n; c0 += Packet4::kLanes) {
-    detail::packLanes(Qs, c0, ws.q);
-    detail::packLanes(Vs, c0, ws.v);
-    detail::packLanes(As, c0, ws.u);
-    detail::unpackLanes(rnea(ws.model, ws.data, ws.q, ws.v, ws.u), c0, Tau);
-  }
-  return Tau;
+  return detail::vectorBatch("rneaBatch", "Qdd", ws, Qs, Vs, As, Tau,
+                             [&ws]() -> const VectorX<Packet4>& { return rnea(ws.model, ws.data, ws.q, ws.v, ws.u); });
 }
 
 /// M(q) of every state (column of Q, nq × n) by CRBA, into M[k] (nv × nv, both triangles).
@@ -109,10 +114,13 @@ const std::vector<MatrixX<double>>& crbaBatch(BatchWorkspace& ws, const Eigen::M
   for (Index c0 = 0; c0 < n; c0 += Packet4::kLanes) {
     detail::packLanes(Qs, c0, ws.q);
     const MatrixX<Packet4>& Mp = crba(ws.model, ws.data, ws.q);
-    for (int l = 0; l < Packet4::kLanes && c0 + l < n; ++l) {
-      MatrixX<double>& Mk = M[static_cast<size_t>(c0 + l)];
-      for (Index c = 0; c < nv; ++c)
-        for (Index r = 0; r < nv; ++r) Mk(r, c) = Mp(r, c)[l];
+    // each entry read once, into the group's matrices (a lane at a time read the 32-byte entries four times over)
+    const int lanes = static_cast<int>(std::min<Index>(Packet4::kLanes, n - c0));
+    double* out[Packet4::kLanes];
+    for (int l = 0; l < lanes; ++l) out[l] = M[static_cast<size_t>(c0 + l)].data();
+    for (Index e = 0; e < nv * nv; ++e) {
+      const Packet4& x = Mp.data()[e];
+      for (int l = 0; l < lanes; ++l) out[l][e] = x[l];
     }
   }
   return M;

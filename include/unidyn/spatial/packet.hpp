@@ -38,7 +38,7 @@ struct Packet4 {
 
   Packet4() = default;
   Packet4(double x) : v{x, x, x, x} {}  // NOLINT: implicit, as the algorithms write S(0) and mix in doubles
-  static Packet4 fromVec(Vec x) {
+  static Packet4 fromVec(const Vec& x) {
     Packet4 p;
     p.v = x;
     return p;
@@ -69,26 +69,20 @@ inline Packet4 operator*(double a, const Packet4& b) { return Packet4::fromVec(a
 inline Packet4 operator/(const Packet4& a, double b) { return Packet4::fromVec(a.v / b); }
 inline Packet4 operator/(double a, const Packet4& b) { return Packet4::fromVec(a / b.v); }
 
-inline Packet4 sqrt(const Packet4& x) {
+namespace detail {
+// f of each lane (the functions of a double that Packet4 has: the vector extension has no sqrt or sin)
+template <typename F>
+Packet4 eachLane(const Packet4& x, F f) {
   Packet4 r;
-  for (int l = 0; l < 4; ++l) r.lane(l) = std::sqrt(x[l]);
+  for (int l = 0; l < 4; ++l) r.lane(l) = f(x[l]);
   return r;
 }
-inline Packet4 abs(const Packet4& x) {
-  Packet4 r;
-  for (int l = 0; l < 4; ++l) r.lane(l) = std::abs(x[l]);
-  return r;
-}
-inline Packet4 sin(const Packet4& x) {
-  Packet4 r;
-  for (int l = 0; l < 4; ++l) r.lane(l) = std::sin(x[l]);
-  return r;
-}
-inline Packet4 cos(const Packet4& x) {
-  Packet4 r;
-  for (int l = 0; l < 4; ++l) r.lane(l) = std::cos(x[l]);
-  return r;
-}
+}  // namespace detail
+
+inline Packet4 sqrt(const Packet4& x) { return detail::eachLane(x, [](double a) { return std::sqrt(a); }); }
+inline Packet4 abs(const Packet4& x) { return detail::eachLane(x, [](double a) { return std::abs(a); }); }
+inline Packet4 sin(const Packet4& x) { return detail::eachLane(x, [](double a) { return std::sin(a); }); }
+inline Packet4 cos(const Packet4& x) { return detail::eachLane(x, [](double a) { return std::cos(a); }); }
 /// True when every lane is finite (what a validity check of a batch asks).
 inline bool isfinite(const Packet4& x) {
   for (int l = 0; l < 4; ++l)
