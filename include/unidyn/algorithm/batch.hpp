@@ -66,9 +66,7 @@ Index checkBatch(const char* who, const char* third, const BatchWorkspace& ws, c
   if (Us) checkBatchInput(who, third, *Us, ws.model.nv(), n);
   return n;
 }
-}  // namespace detail
 
-namespace detail {
 // A vector-valued algorithm (ABA, RNEA) over the columns: group by group, packed, run, unpacked into Out (nv × n).
 template <typename Q, typename V, typename U, typename Run>
 const MatrixX<double>& vectorBatch(const char* who, const char* third, BatchWorkspace& ws, const Eigen::MatrixBase<Q>& Qs,

@@ -8,7 +8,7 @@
 ///   choleskyWithInverse  Mp = L L^T and L^{-1}, for any passive set
 ///   schurFactors         Yt = (L^{-1} Map)^T and JD^T = (Mp^{-1} Map)^T from L^{-1} and Map^T
 ///   negativeGramLower    M's lower triangle = −Yt Yt^T, Eq. 28's dense part −Map^T Mp^{-1} Map
-///   negativeGramColumn   one column of −Yt Yt^T, all rows (a free base's six columns of Yt)
+///   negativeGramColumn   one column of −Yt Yt^T from a given row (a free base's six columns of Yt)
 
 #include <cmath>
 
@@ -130,22 +130,29 @@ void schurFactors(const MatrixX<S>& Linv, const MatrixX<S>& MapT, MatrixX<S>& Yt
   }
 }
 
+/// Rows r0 … na − 1 of column c of M = −Yt Yt^T for np = 6 (a free base's six columns of Yt), into m: the column's
+/// six entries of Yt stay in registers and each entry of M is stored once, rather than read and written by six
+/// axpys. With r0 = 0 (the whole column, schurComplement's free-base path) the loop is contiguous and fully
+/// vectorized: both triangles so cost less than the lower one (r0 = c: loops that start unaligned and end in
+/// remainders) and the mirror's strided copy, 1.06 against 1.5 µs for na = 56, 145 against 176 ns for na = 14 (the
+/// whole matrix, this VM).
+template <typename S>
+void negativeGramColumn(const MatrixX<S>& Yt, Index c, S* m, Index r0 = 0) {
+  const Index na = Yt.rows();
+  const S* Y0 = Yt.data();
+  const S *Y1 = Y0 + na, *Y2 = Y1 + na, *Y3 = Y2 + na, *Y4 = Y3 + na, *Y5 = Y4 + na;
+  const S y0 = Y0[c], y1 = Y1[c], y2 = Y2[c], y3 = Y3[c], y4 = Y4[c], y5 = Y5[c];
+  for (Index r = r0; r < na; ++r) m[r] = -(Y0[r] * y0 + Y1[r] * y1 + Y2[r] * y2 + Y3[r] * y3 + Y4[r] * y4 + Y5[r] * y5);
+}
+
 /// M's lower triangle (diagonal included) = −Yt Yt^T = −Map^T Mp^{-1} Map, the dense part of Eq. 28's Schur
 /// complement (Ma, sparse along the tree, is added by the caller). Yt: na × np, from schurFactors or
-/// FreeBaseFactor::apply. Column by column; for a free base (np = 6) the column's six entries of Yt stay in registers
-/// and each entry of M is stored once, rather than read and written by six axpys.
+/// FreeBaseFactor::apply. Column by column; for np = 6 by negativeGramColumn.
 template <typename S>
 void negativeGramLower(const MatrixX<S>& Yt, MatrixX<S>& M) {
   const Index np = Yt.cols(), na = Yt.rows();
   if (np == 6) {
-    const S* Y0 = Yt.data();
-    const S *Y1 = Y0 + na, *Y2 = Y1 + na, *Y3 = Y2 + na, *Y4 = Y3 + na, *Y5 = Y4 + na;
-    for (Index c = 0; c < na; ++c) {
-      const S y0 = Y0[c], y1 = Y1[c], y2 = Y2[c], y3 = Y3[c], y4 = Y4[c], y5 = Y5[c];
-      S* m = M.col(c).data();
-      for (Index r = c; r < na; ++r)
-        m[r] = -(Y0[r] * y0 + Y1[r] * y1 + Y2[r] * y2 + Y3[r] * y3 + Y4[r] * y4 + Y5[r] * y5);
-    }
+    for (Index c = 0; c < na; ++c) negativeGramColumn(Yt, c, M.col(c).data(), c);
     return;
   }
   for (Index c = 0; c < na; ++c) {
@@ -153,19 +160,6 @@ void negativeGramLower(const MatrixX<S>& Yt, MatrixX<S>& M) {
     Mc.setZero();
     for (Index k = 0; k < np; ++k) Mc -= Yt(c, k) * Yt.col(k).tail(na - c);
   }
-}
-
-/// Column c of M = −Yt Yt^T for np = 6 (a free base; negativeGramLower for any np), all na rows into m: a
-/// contiguous, fully vectorized loop that does twice the lower triangle's arithmetic yet costs less than the triangle
-/// (its loops start unaligned and end in remainders) and the mirror's strided copy: 1.06 against 1.5 µs for na = 56,
-/// 145 against 176 ns for na = 14 (the whole matrix, this VM).
-template <typename S>
-void negativeGramColumn(const MatrixX<S>& Yt, Index c, S* m) {
-  const Index na = Yt.rows();
-  const S* Y0 = Yt.data();
-  const S *Y1 = Y0 + na, *Y2 = Y1 + na, *Y3 = Y2 + na, *Y4 = Y3 + na, *Y5 = Y4 + na;
-  const S y0 = Y0[c], y1 = Y1[c], y2 = Y2[c], y3 = Y3[c], y4 = Y4[c], y5 = Y5[c];
-  for (Index r = 0; r < na; ++r) m[r] = -(Y0[r] * y0 + Y1[r] * y1 + Y2[r] * y2 + Y3[r] * y3 + Y4[r] * y4 + Y5[r] * y5);
 }
 
 }  // namespace unidyn

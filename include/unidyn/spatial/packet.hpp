@@ -16,7 +16,6 @@
 
 #include <cmath>
 #include <cstddef>
-#include <cstring>
 
 #include "unidyn/spatial/exp_log.hpp"
 #include "unidyn/spatial/sincos.hpp"
