@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -103,6 +104,7 @@ namespace {
 // the built-in models written out for Pinocchio's parser, removed when the program ends
 struct TemporaryFiles {
   std::vector<std::string> paths;
+  std::map<const Model<double>*, std::string> written;  // each once: the runner's rounds ask once a round
   ~TemporaryFiles() {
     for (const std::string& p : paths) std::remove(p.c_str());
   }
@@ -119,14 +121,17 @@ std::pair<std::string, std::string> urdfForPinocchio(const BenchModel& bm) {
                              " has no counterpart in Pinocchio's URDF parser (fixed or a free-flyer root)");
   const std::string base = toString(bm.base);  // "fixed" or "free-floating", as the program takes them
   if (bm.source != "built-in") return {bm.source, base};
+  TemporaryFiles& files = temporaryFiles();
+  if (const auto it = files.written.find(bm.model.get()); it != files.written.end()) return {it->second, base};
   std::string path = "/tmp/unidyn-bench-" + bm.name + "-XXXXXX.urdf";
   const int fd = ::mkstemps(path.data(), 5);
   if (fd < 0) throw std::runtime_error(bm.name + ": cannot create a temporary URDF file in /tmp");
   ::close(fd);
-  temporaryFiles().paths.push_back(path);
+  files.paths.push_back(path);
   std::ofstream out(path);
   out << urdf::toUrdf(*bm.model, bm.name);
   if (!out.flush()) throw std::runtime_error(bm.name + ": cannot write " + path);
+  files.written[bm.model.get()] = path;
   return {path, base};
 }
 

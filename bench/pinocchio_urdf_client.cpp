@@ -154,7 +154,9 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
     }
   }
   if (timed.empty()) return notes;
-  std::cerr << "unidyn bench: timing Pinocchio loaded by its URDF parser (" << kProgram << ")...\n";
+  static bool said = false;  // once: the runner calls this model by model, round by round
+  if (!said) std::cerr << "unidyn bench: timing Pinocchio loaded by its URDF parser too (" << kProgram << ")...\n";
+  said = true;
   nlohmann::json reply;
   try {
     reply = nlohmann::json::parse(run(command, program));

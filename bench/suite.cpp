@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <thread>
@@ -275,18 +276,97 @@ void registerBenchmarks(const std::vector<BenchModel>& models, const Options& op
   }
 }
 
+namespace {
+
+// The median of the positive entries of xs (the middle two's mean for an even count); −1 when there is none.
+double medianOfPositive(std::vector<double> xs) {
+  xs.erase(std::remove_if(xs.begin(), xs.end(), [](double x) { return !(x > 0); }), xs.end());
+  if (xs.empty()) return -1;
+  std::sort(xs.begin(), xs.end());
+  const size_t n = xs.size();
+  return n % 2 ? xs[n / 2] : 0.5 * (xs[n / 2 - 1] + xs[n / 2]);
+}
+
+// One model's rounds as one row per algorithm: the rounds held, the median of each time, Pinocchio's convention
+// (and allocations) of the round closest to its median; unidyn's allocations the most any round made.
+std::vector<Row> mergeRounds(const std::vector<std::vector<Row>>& rounds) {
+  std::vector<Row> out;
+  for (const Row& first : rounds.front()) {
+    Row row = first;
+    std::vector<const Row*> same;
+    for (const std::vector<Row>& round : rounds)
+      for (const Row& r : round)
+        if (r.algorithm == first.algorithm) same.push_back(&r);
+    for (const Row* r : same) row.rounds.push_back({r->unidyn_ns, r->pinocchio_ns, r->pinocchio_urdf_ns});
+    const auto median = [&](double Row::Round::*field) {
+      std::vector<double> xs;
+      for (const Row::Round& r : row.rounds) xs.push_back(r.*field);
+      return medianOfPositive(xs);
+    };
+    const auto closest = [&](double Row::*field, double m) {
+      const Row* best = nullptr;
+      for (const Row* r : same)
+        if (r->*field > 0 && (!best || std::abs(r->*field - m) < std::abs(best->*field - m))) best = r;
+      return best;
+    };
+    for (const Row* r : same) row.unidyn_allocs = std::max(row.unidyn_allocs, r->unidyn_allocs);
+    row.unidyn_ns = median(&Row::Round::unidyn_ns);
+    row.pinocchio_ns = median(&Row::Round::pinocchio_ns);
+    row.pinocchio_urdf_ns = median(&Row::Round::pinocchio_urdf_ns);
+    if (const Row* r = closest(&Row::pinocchio_ns, row.pinocchio_ns))
+      row.pinocchio_variant = r->pinocchio_variant, row.pinocchio_allocs = r->pinocchio_allocs;
+    if (const Row* r = closest(&Row::pinocchio_urdf_ns, row.pinocchio_urdf_ns))
+      row.pinocchio_urdf_variant = r->pinocchio_urdf_variant;
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+double roundsRatio(const std::vector<Row::Round>& rounds, double Row::Round::*other) {
+  std::vector<double> xs;
+  for (const Row::Round& r : rounds)
+    xs.push_back(r.unidyn_ns > 0 && r.*other > 0 ? r.unidyn_ns / r.*other : -1);
+  return medianOfPositive(xs);
+}
+
+}  // namespace
+
+double Row::ratio() const {
+  if (rounds.size() > 1) return roundsRatio(rounds, &Round::pinocchio_ns);
+  return unidyn_ns > 0 && pinocchio_ns > 0 ? unidyn_ns / pinocchio_ns : -1;
+}
+
+double Row::urdfRatio() const {
+  if (rounds.size() > 1) return roundsRatio(rounds, &Round::pinocchio_urdf_ns);
+  return unidyn_ns > 0 && pinocchio_urdf_ns > 0 ? unidyn_ns / pinocchio_urdf_ns : -1;
+}
+
 std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
                                   benchmark::BenchmarkReporter* display, std::vector<std::string>& notes) {
+  const bool with_pinocchio = options.pinocchio && pinocchioAvailable();
+  const bool alternate = with_pinocchio && options.repetitions > 1;
+  Options once = options;
+  if (alternate) once.repetitions = 1;
+  const auto note = [&](std::string n) {
+    if (std::find(notes.begin(), notes.end(), n) == notes.end()) notes.push_back(std::move(n));
+  };
   std::vector<Row> rows;
   for (const BenchModel& model : models) {
     const std::vector<BenchModel> one{model};
-    registerBenchmarks(one, options);
-    Collector collector(display);
-    benchmark::RunSpecifiedBenchmarks(&collector);
-    benchmark::ClearRegisteredBenchmarks();
-    std::vector<Row> model_rows = collector.rows(one);
-    if (options.pinocchio && options.pinocchio_urdf && pinocchioAvailable() && !model_rows.empty())
-      for (std::string& note : addPinocchioUrdf(model_rows, one, options)) notes.push_back(std::move(note));
+    std::vector<std::vector<Row>> rounds;
+    for (int k = 0; k < (alternate ? options.repetitions : 1); ++k) {
+      registerBenchmarks(one, once);
+      Collector collector(display);
+      benchmark::RunSpecifiedBenchmarks(&collector);
+      benchmark::ClearRegisteredBenchmarks();
+      std::vector<Row> model_rows = collector.rows(one);
+      if (model_rows.empty()) break;
+      if (with_pinocchio && options.pinocchio_urdf)
+        for (std::string& n : addPinocchioUrdf(model_rows, one, once)) note(std::move(n));
+      rounds.push_back(std::move(model_rows));
+    }
+    if (rounds.empty()) continue;
+    const std::vector<Row> model_rows = alternate ? mergeRounds(rounds) : rounds.front();
     rows.insert(rows.end(), model_rows.begin(), model_rows.end());
   }
   return rows;
@@ -407,6 +487,8 @@ std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
   j["flags"] = flags;
   j["pinocchio"] = pinocchioAvailable() ? nlohmann::json(pinocchioVersion()) : nlohmann::json(nullptr);
   j["time"] = "median CPU time per call, ns";
+  j["ratio"] = "unidyn / Pinocchio; where a row has rounds (repetitions alternated between the two), the median of "
+               "each round's ratio";
   j["cpu"] = cpuName();
   nlohmann::json list = nlohmann::json::array();
   auto num = [](double x) { return x < 0 ? nlohmann::json(nullptr) : nlohmann::json(x); };
@@ -429,6 +511,14 @@ std::string formatJson(const std::vector<Row>& rows, const std::string& flags) {
                     {"urdf_ratio", num(r.urdfRatio())},
                     {"unidyn_allocs_per_call", num(r.unidyn_allocs)},
                     {"pinocchio_allocs_per_call", num(r.pinocchio_allocs)}});
+    if (!r.rounds.empty()) {
+      nlohmann::json rounds = nlohmann::json::array();
+      for (const Row::Round& k : r.rounds)
+        rounds.push_back({{"unidyn_ns", num(k.unidyn_ns)},
+                          {"pinocchio_ns", num(k.pinocchio_ns)},
+                          {"pinocchio_urdf_ns", num(k.pinocchio_urdf_ns)}});
+      list.back()["rounds"] = rounds;
+    }
   }
   j["results"] = list;
   return j.dump(2) + "\n";

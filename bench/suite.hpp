@@ -183,8 +183,16 @@ struct Row {
   // Pinocchio on the robot its own URDF parser loaded (addPinocchioUrdf), the faster convention; −1 = not run
   double pinocchio_urdf_ns = -1;
   std::string pinocchio_urdf_variant;
-  double ratio() const { return unidyn_ns > 0 && pinocchio_ns > 0 ? unidyn_ns / pinocchio_ns : -1; }
-  double urdfRatio() const { return unidyn_ns > 0 && pinocchio_urdf_ns > 0 ? unidyn_ns / pinocchio_urdf_ns : -1; }
+  // Alternated rounds (timeModelByModel): each round one repetition of ours and the mirror's, then of the URDF
+  // side; the times above are then the medians over the rounds, held here round by round (−1 = not run)
+  struct Round {
+    double unidyn_ns = -1, pinocchio_ns = -1, pinocchio_urdf_ns = -1;
+  };
+  std::vector<Round> rounds;
+  /// unidyn / Pinocchio: with rounds, the median of each round's ratio (the two halves of a round see the same
+  /// minute of a shared machine's load), else the ratio of the two times; −1 when either is missing.
+  double ratio() const;
+  double urdfRatio() const;
 };
 
 /// Collects every run (forwarding to another reporter, or to none) and makes the rows.
@@ -220,8 +228,10 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
 /// Times `models` one at a time (registerBenchmarks, then Google Benchmark's run with its command-line flags), each
 /// model's Pinocchio-by-URDF run (addPinocchioUrdf, when the options ask for it and the build has it) straight after
 /// our timings of it: on a shared machine the two halves of a ratio then see the same minute of load, where one run
-/// after all of ours came minutes later. display: also shown there (null: nothing printed); what could not be
-/// compared goes to notes.
+/// after all of ours came minutes later. With Pinocchio and options.repetitions > 1 the repetitions are alternated
+/// rounds: per model, `repetitions` times one repetition of ours and the mirror's (Google Benchmark), then one of
+/// the URDF side; the rows hold the rounds (Row::rounds), their median times and the medians of their ratios.
+/// display: also shown there (null: nothing printed); what could not be compared goes to notes, each note once.
 std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
                                   benchmark::BenchmarkReporter* display, std::vector<std::string>& notes);
 

@@ -109,7 +109,11 @@ int runBench(const std::vector<std::string>& args) {
   } else {
     std::cout << bench::formatTable(rows);
     std::cout << "times: median CPU ns per call over " << options.repetitions << " repetition(s) of at least "
-              << options.min_time << " s; flags: " << bench::buildFlags() << "; CPU: " << bench::cpuName() << "\n";
+              << options.min_time << " s"
+              << (with_pinocchio && options.repetitions > 1
+                      ? ", alternated with Pinocchio's (ratios: the median of each repetition's ratio)"
+                      : "")
+              << "; flags: " << bench::buildFlags() << "; CPU: " << bench::cpuName() << "\n";
     std::cout << "Pinocchio: "
               << (with_pinocchio ? bench::pinocchioVersion() + " (header-only, same flags; 'URDF': loaded by its own "
                                                    "parser in " + bench::pinocchioUrdfProgram() + ", 'mirror': built "

@@ -156,6 +156,55 @@ TEST_CASE("unidyn bench: Pinocchio's URDF side, a reply that is not the robot or
   }
   ::unsetenv("UNIDYN_PINOCCHIO_URDF_PROGRAM");
 }
+
+// --repetitions N with Pinocchio: N alternated rounds per model (ours and the mirror's, then the URDF side), every
+// round in the JSON, the times their medians and the ratios the medians of each round's ratio. The stand-in counts
+// its calls (one a round) and gives no reply in round 2: that round's URDF time is missing, the others stand, and
+// its note is said once.
+TEST_CASE("unidyn bench --repetitions 3: rounds alternated with Pinocchio's, ratios their median", "[bench]") {
+  using unidyn_cli_test::TempDir;
+  const TempDir dir;
+  const std::string count = dir.path() + "/calls";
+  const std::string program = dir.file("count.sh", "#!/bin/sh\necho call >> '" + count + "'\n" +
+                                                       "[ \"$(wc -l < '" + count + "')\" -eq 2 ] && exit 3\n" +
+                                                       "exec '" + UNIDYN_TEST_PINOCCHIO_URDF_PROGRAM + "' \"$@\"\n");
+  REQUIRE(::chmod(program.c_str(), 0755) == 0);
+  REQUIRE(::setenv("UNIDYN_PINOCCHIO_URDF_PROGRAM", program.c_str(), 1) == 0);
+  const std::vector<std::string> args{"bench",         "space1", "--algorithms", "aba,crba", "--min-time", "0.01",
+                                      "--repetitions", "3",      "--states",     "3",        "--json"};
+  const Run r = runCli(args);
+  ::unsetenv("UNIDYN_PINOCCHIO_URDF_PROGRAM");
+  INFO(show(args, r));
+  REQUIRE(r.status == 0);
+  CHECK(unidyn_cli_test::readFile(count) == "call\ncall\ncall\n");
+  const std::string note = "gave no reply (exit status 3): not compared";
+  REQUIRE_THAT(r.err, Contains(note));
+  CHECK(r.err.find(note) == r.err.rfind(note));
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  REQUIRE(j["results"].size() == 2);
+  const auto median3 = [](double a, double b, double c) { return std::max(std::min(a, b), std::min(std::max(a, b), c)); };
+  for (const nlohmann::json& row : j["results"]) {
+    INFO(row.dump());
+    const nlohmann::json& rounds = row["rounds"];
+    REQUIRE(rounds.size() == 3);
+    double u[3], p[3];
+    for (int k = 0; k < 3; ++k) {
+      u[k] = rounds[k]["unidyn_ns"].get<double>();
+      p[k] = rounds[k]["pinocchio_ns"].get<double>();
+      CHECK(u[k] > 0);
+      CHECK(p[k] > 0);
+    }
+    CHECK(rounds[1]["pinocchio_urdf_ns"].is_null());
+    const double p0 = rounds[0]["pinocchio_urdf_ns"].get<double>(), p2 = rounds[2]["pinocchio_urdf_ns"].get<double>();
+    CHECK(row["unidyn_ns"].get<double>() == Approx(median3(u[0], u[1], u[2])).epsilon(1e-12));
+    CHECK(row["pinocchio_ns"].get<double>() == Approx(median3(p[0], p[1], p[2])).epsilon(1e-12));
+    CHECK(row["ratio"].get<double>() == Approx(median3(u[0] / p[0], u[1] / p[1], u[2] / p[2])).epsilon(1e-12));
+    // two rounds with the URDF side: the middle of two is their mean
+    CHECK(row["pinocchio_urdf_ns"].get<double>() == Approx(0.5 * (p0 + p2)).epsilon(1e-12));
+    CHECK(row["urdf_ratio"].get<double>() == Approx(0.5 * (u[0] / p0 + u[2] / p2)).epsilon(1e-12));
+    if (!row["unidyn_allocs_per_call"].is_null()) CHECK(row["unidyn_allocs_per_call"].get<double>() == 0.0);
+  }
+}
 #endif
 
 TEST_CASE("unidyn bench --batch --json: the batch API per state beside the single-state rows", "[bench]") {

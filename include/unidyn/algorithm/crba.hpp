@@ -83,10 +83,20 @@ template <typename S, typename Q>
 const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::MatrixBase<Q>& q) {
   compositeInertiasInBase(model, data, q);
   const Index nv = model.nv();
+  Index k0 = 0;
+  if (model.joint(0).type == JointType::Free && model.subtreeEnd(0) == model.bodies()) {
+    // a free root's Φ' is the identity and its subtree everything: its six rows of M are F's, e_kᵀ F_k' (the
+    // paper's [Mp Map], a third of the entries on a one-arm robot, copied rather than each a dot product)
+    data.M.template topRows<6>() = data.F_base;
+    data.M.bottomLeftCorner(nv - 6, 6) = data.F_base.rightCols(nv - 6).transpose();
+    for (int c = 0; c < 6; ++c)  // Mp from F's upper triangle (a body's inertia can be symmetric only to rounding)
+      for (int r = c + 1; r < 6; ++r) data.M(r, c) = data.M(c, r);
+    k0 = 6;
+  }
   // M(k, k') = Φ'_k^T F_k' for the DoFs k' of k's subtree: contiguous in depth-first order, so one row block each;
   // six-term dot products written out (a dynamic-size Eigen product per row block costs more in set-up than in
   // arithmetic at these sizes)
-  for (Index k = 0; k < nv; ++k) {
+  for (Index k = k0; k < nv; ++k) {
     const Index i = model.jointOfDof(k), end_body = model.subtreeEnd(i);
     const Index end = end_body < model.bodies() ? model.vIndex(end_body) : nv;
     const S* Sk = data.Phi_base.col(k).data();
