@@ -103,10 +103,9 @@ BenchModel loadBenchModel(const std::string& what, BaseMode base) {
 namespace {
 // the built-in models written out for Pinocchio's parser, removed when the program ends
 struct TemporaryFiles {
-  std::vector<std::string> paths;
   std::map<const Model<double>*, std::string> written;  // each once: the runner's rounds ask once a round
   ~TemporaryFiles() {
-    for (const std::string& p : paths) std::remove(p.c_str());
+    for (const auto& [model, path] : written) std::remove(path.c_str());
   }
 };
 TemporaryFiles& temporaryFiles() {
@@ -127,10 +126,12 @@ std::pair<std::string, std::string> urdfForPinocchio(const BenchModel& bm) {
   const int fd = ::mkstemps(path.data(), 5);
   if (fd < 0) throw std::runtime_error(bm.name + ": cannot create a temporary URDF file in /tmp");
   ::close(fd);
-  files.paths.push_back(path);
   std::ofstream out(path);
   out << urdf::toUrdf(*bm.model, bm.name);
-  if (!out.flush()) throw std::runtime_error(bm.name + ": cannot write " + path);
+  if (!out.flush()) {
+    std::remove(path.c_str());
+    throw std::runtime_error(bm.name + ": cannot write " + path);
+  }
   files.written[bm.model.get()] = path;
   return {path, base};
 }

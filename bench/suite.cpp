@@ -341,10 +341,14 @@ double Row::urdfRatio() const {
   return unidyn_ns > 0 && pinocchio_urdf_ns > 0 ? unidyn_ns / pinocchio_urdf_ns : -1;
 }
 
+bool alternatesRounds(const Options& options) {
+  return options.pinocchio && pinocchioAvailable() && options.repetitions > 1;
+}
+
 std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
                                   benchmark::BenchmarkReporter* display, std::vector<std::string>& notes) {
   const bool with_pinocchio = options.pinocchio && pinocchioAvailable();
-  const bool alternate = with_pinocchio && options.repetitions > 1;
+  const bool alternate = alternatesRounds(options);
   Options once = options;
   if (alternate) once.repetitions = 1;
   const auto note = [&](std::string n) {

@@ -234,6 +234,9 @@ std::vector<std::string> addPinocchioUrdf(std::vector<Row>& rows, const std::vec
 /// display: also shown there (null: nothing printed); what could not be compared goes to notes, each note once.
 std::vector<Row> timeModelByModel(const std::vector<BenchModel>& models, const Options& options,
                                   benchmark::BenchmarkReporter* display, std::vector<std::string>& notes);
+/// Whether timeModelByModel alternates the repetitions with Pinocchio's (the build has it, the options ask for it,
+/// more than one repetition).
+bool alternatesRounds(const Options& options);
 
 /// The URDF file Pinocchio's parser is to load for `model`, and the base it is to give it ("fixed",
 /// "free-floating"); throws where it has no counterpart (another base mode). Built-in models are written to a

@@ -110,7 +110,7 @@ int runBench(const std::vector<std::string>& args) {
     std::cout << bench::formatTable(rows);
     std::cout << "times: median CPU ns per call over " << options.repetitions << " repetition(s) of at least "
               << options.min_time << " s"
-              << (with_pinocchio && options.repetitions > 1
+              << (bench::alternatesRounds(options)
                       ? ", alternated with Pinocchio's (ratios: the median of each repetition's ratio)"
                       : "")
               << "; flags: " << bench::buildFlags() << "; CPU: " << bench::cpuName() << "\n";

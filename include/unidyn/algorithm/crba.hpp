@@ -86,7 +86,7 @@ const MatrixX<S>& crba(const Model<S>& model, Data<S>& data, const Eigen::Matrix
   Index k0 = 0;
   if (model.joint(0).type == JointType::Free && model.subtreeEnd(0) == model.bodies()) {
     // a free root's Φ' is the identity and its subtree everything: its six rows of M are F's, e_kᵀ F_k' (the
-    // paper's [Mp Map], a third of the entries on a one-arm robot, copied rather than each a dot product)
+    // paper's [Mp Map], 63 of the 91 entries on the one-arm space robot, copied rather than each a dot product)
     data.M.template topRows<6>() = data.F_base;
     data.M.bottomLeftCorner(nv - 6, 6) = data.F_base.rightCols(nv - 6).transpose();
     for (int c = 0; c < 6; ++c)  // Mp from F's upper triangle (a body's inertia can be symmetric only to rounding)
